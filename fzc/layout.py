@@ -36,6 +36,9 @@ def _width(indent: str) -> int:
 _CONT_NEXT = re.compile(r"(?:and|or|then|with)\b(?!\s*:)|[,+\-*/|~]|->")
 
 
+_SETTING_KEY = re.compile(r"[ \t]*:")  # `and: product` is a setting, not a connective
+
+
 class Layout:
     """lark postlexer: `Lark(..., postlex=Layout())`; set `.text` before parsing.
 
@@ -47,6 +50,7 @@ class Layout:
 
     def __init__(self):
         self.cont_after = set(CONT_AFTER)
+        self.hard = {}  # keyword spelling -> token type, filled in by fzc.parse
         self.text = ""
 
     def process(self, stream):
@@ -83,6 +87,10 @@ class Layout:
                             tok.end_line, 1)
                 prev = tok
                 continue
+            if (tok.type == "NAME" and tok.value in self.hard
+                    and not _SETTING_KEY.match(text, tok.end_pos)):
+                # hard keywords are never names (backquote them to use them so)
+                tok = Token.new_borrow_pos(self.hard[tok.value], tok.value, tok)
             if prev is None and tok.column and tok.column > 1:
                 raise LayoutError("the first statement must not be indented",
                                   tok.line, tok.column)

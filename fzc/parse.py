@@ -21,6 +21,8 @@ from . import ir
 from .errors import FzError, SourceMap
 from .layout import Layout, LayoutError
 
+# words that are never names unless backquoted (they end or join conditions)
+HARD_KEYWORDS = ("if", "then", "and", "or", "not", "is", "with")
 HEDGES = ("not", "very", "somewhat", "extremely", "seldom", "any")
 
 
@@ -51,6 +53,7 @@ def _parser() -> Tuple[Lark, Layout, dict]:
     after = ["and", "or", "not", "if", "then", "is", ",", "+", "-", "*", "/", "=",
              "with", "|", "~", "+-", "->", "(", "["]
     layout.cont_after = {by_value[v] for v in after if v in by_value} | {"ADD_OP", "MUL_OP"}
+    layout.hard = {v: by_value[v] for v in HARD_KEYWORDS}
     names = {name: value for value, name in by_value.items()}
     return lark, comments, names, layout
 

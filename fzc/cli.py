@@ -1,0 +1,316 @@
+"""The `fzc` command line (click). Every error prints as `path:line:col: error:`
+and exits non-zero; no input produces a Python traceback."""
+
+from __future__ import annotations
+
+import csv
+import functools
+import io
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import List, Optional
+
+import click
+
+from . import __version__
+from .errors import Diagnostic, FzError
+
+
+def _echo_diags(diags, err=True):
+    for d in diags:
+        click.echo(d.render() if isinstance(d, Diagnostic) else str(d), err=err)
+
+
+def guarded(code_on_error: int = 1):
+    """Turn FzError into its message and exit code; anything else into one line."""
+
+    def deco(f):
+        @functools.wraps(f)
+        def wrapper(*a, **kw):
+            try:
+                return f(*a, **kw)
+            except FzError as e:
+                _echo_diags(e.diagnostics)
+                sys.exit(code_on_error)
+            except click.exceptions.Exit:
+                raise
+            except (click.ClickException, click.Abort):
+                raise
+            except KeyboardInterrupt:
+                click.echo("fzc: interrupted", err=True)
+                sys.exit(130)
+            except SystemExit:
+                raise
+            except RecursionError:
+                click.echo("fzc: error: input nests too deeply", err=True)
+                sys.exit(code_on_error)
+            except Exception as e:  # a bug of ours: say so in one line, no traceback
+                click.echo(f"fzc: internal error: {type(e).__name__}: {e}", err=True)
+                if os.environ.get("FZC_DEBUG"):
+                    raise
+                sys.exit(3)
+
+        return wrapper
+
+    return deco
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write via a temporary file in the same folder and rename over the target."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        try:
+            os.chmod(tmp, os.stat(path).st_mode & 0o7777)
+        except OSError:
+            pass
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _read_text(path: str) -> str:
+    from .parse import decode
+
+    try:
+        data = Path(path).read_bytes()
+    except IsADirectoryError:
+        raise FzError(Diagnostic("is a directory, not a .fz file", path))
+    except OSError as e:
+        raise FzError(Diagnostic(f"cannot read: {e.strerror or e}", path))
+    return decode(data, path)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="fzc")
+def main():
+    """fzc: fuzzy rule files (.fz) checked, formatted, compared, evaluated and compiled."""
+
+
+# ---------------------------------------------------------------- check
+
+
+@main.command()
+@click.argument("files", nargs=-1, required=True, type=click.Path())
+@click.option("-q", "--quiet", is_flag=True, help="Print only problems.")
+@guarded(1)
+def check(files, quiet):
+    """Check FILES for errors and warnings (exit 1 if any file has an error)."""
+    from .module import load
+
+    bad = 0
+    for f in files:
+        try:
+            m = load(f)
+        except FzError as e:
+            _echo_diags(e.diagnostics)
+            bad += 1
+            continue
+        _echo_diags(m.warnings)
+        if not quiet:
+            n = len(m.systems)
+            click.echo(f"{f}: ok ({n} system{'s' if n != 1 else ''})")
+    sys.exit(1 if bad else 0)
+
+
+# ---------------------------------------------------------------- fmt
+
+
+@main.command()
+@click.argument("files", nargs=-1, required=True, type=click.Path())
+@click.option("--check", "check_only", is_flag=True,
+              help="Change nothing; exit 1 if any file is not formatted.")
+@guarded(1)
+def fmt(files, check_only):
+    """Rewrite FILES in canonical layout (comments kept). `-` formats stdin to stdout."""
+    from .format import format_text
+
+    changed, bad = [], 0
+    for f in files:
+        try:
+            if f == "-":
+                text = sys.stdin.read()
+                click.echo(format_text(text, "<stdin>"), nl=False)
+                continue
+            text = _read_text(f)
+            new = format_text(text, f)
+        except FzError as e:
+            _echo_diags(e.diagnostics)
+            bad += 1
+            continue
+        if new != text:
+            changed.append(f)
+            if check_only:
+                click.echo(f"would reformat {f}", err=True)
+            else:
+                write_atomic(Path(f), new)
+                click.echo(f"reformatted {f}", err=True)
+    if bad:
+        sys.exit(1)
+    if check_only and changed:
+        sys.exit(1)
+
+
+# ---------------------------------------------------------------- diff
+
+
+@main.command()
+@click.argument("args", nargs=-1, required=True)
+@click.option("--git", "git_mode", is_flag=True,
+              help="Called by git as an external diff driver (7 arguments).")
+def diff(args, git_mode):
+    """Compare two rule files by meaning: exit 0 same, 1 different, 2 error.
+
+    As a git diff driver: `git config diff.fz.command "fzc diff --git"` and
+    `*.fz diff=fz` in .gitattributes.
+    """
+    try:
+        from .diff import git_driver, main_diff
+
+        if git_mode:
+            click.echo(git_driver(list(args)), nl=False)
+            sys.exit(0)
+        if len(args) != 2:
+            raise FzError(f"fzc diff takes two files, got {len(args)}")
+        text, code = main_diff(args[0], args[1])
+    except FzError as e:
+        _echo_diags(e.diagnostics)
+        sys.exit(2)
+    except SystemExit:
+        raise
+    except Exception as e:
+        click.echo(f"fzc: internal error: {type(e).__name__}: {e}", err=True)
+        sys.exit(2)
+    if text:
+        click.echo(text, nl=not text.endswith("\n"))
+    sys.exit(code)
+
+
+# ---------------------------------------------------------------- eval
+
+
+def _fmt_out(value: float, classes) -> str:
+    from .splice import format_number
+
+    if classes and not math.isnan(value) and float(value).is_integer() and 0 <= value < len(classes):
+        return classes[int(value)]
+    return format_number(value)
+
+
+@main.command(name="eval")
+@click.argument("file", type=click.Path())
+@click.option("-s", "--system", "system_name", help="System to run (needed when FILE has several).")
+@click.option("-i", "--input", "input_path", type=click.Path(), default="-",
+              help="CSV with a header of input names (default: stdin).")
+@guarded(1)
+def eval_(file, system_name, input_path):
+    """Evaluate a system on CSV rows: input names in the header, outputs as CSV."""
+    import numpy as np
+
+    from .module import load
+
+    m = load(file)
+    sysobj = m.system(system_name)
+    k = m.compile(sysobj.name)
+    src = "<stdin>" if input_path == "-" else input_path
+    text = sys.stdin.read() if input_path == "-" else _read_text(input_path)
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        raise FzError(Diagnostic("no CSV header: expected a line of input names", src, 1))
+    header = [h.strip() for h in rows[0]]
+    missing = [n for n in k.inputs if n not in header]
+    if missing:
+        raise FzError(Diagnostic(f"the CSV header lacks input(s) {', '.join(missing)} "
+                                 f"(system {sysobj.name} reads {', '.join(k.inputs)})", src, 1))
+    cols = [header.index(n) for n in k.inputs]
+    X = []
+    for ln, row in enumerate(rows[1:], start=2):
+        if not row or all(not c.strip() for c in row):
+            continue
+        vals = []
+        for c in cols:
+            if c >= len(row):
+                raise FzError(Diagnostic(f"row has {len(row)} fields, header has {len(header)}",
+                                         src, ln))
+            cell = row[c].strip()
+            try:
+                vals.append(float(cell))
+            except ValueError:
+                raise FzError(Diagnostic(f"'{cell}' in column {header[c]} is not a number",
+                                         src, ln))
+        X.append(vals)
+    Y = k.batch(np.array(X, dtype=float).reshape(len(X), len(k.inputs)))
+    classes = {o.name: o.classes for o in sysobj.outputs}
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(k.outputs)
+    for y in Y:
+        w.writerow([_fmt_out(v, classes.get(n)) for n, v in zip(k.outputs, y)])
+    click.echo(out.getvalue(), nl=False)
+
+
+# ---------------------------------------------------------------- test
+
+
+@main.command(name="test")
+@click.argument("files", nargs=-1, required=True, type=click.Path())
+@click.option("-v", "--verbose", is_flag=True, help="Also list the expectations that pass.")
+@guarded(1)
+def test_(files, verbose):
+    """Run the `expect` lines of FILES; exit 1 if any fails."""
+    from .expect import run_expects
+    from .module import load
+
+    passed = failed = 0
+    for f in files:
+        try:
+            m = load(f)
+        except FzError as e:
+            _echo_diags(e.diagnostics)
+            failed += 1
+            continue
+        for res in run_expects(m):
+            if res.ok:
+                passed += 1
+                if verbose:
+                    click.echo(f"{res.where}: ok: {res.text}")
+            else:
+                failed += 1
+                click.echo(res.diagnostic.render(), err=True)
+    click.echo(f"{passed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)
+
+
+# ---------------------------------------------------------------- compile
+
+
+@main.command(name="compile")
+@click.argument("file", type=click.Path())
+@click.option("-s", "--system", "system_name", help="Only this system.")
+@guarded(1)
+def compile_(file, system_name):
+    """Check FILE, compile its systems and print a summary of each."""
+    from .module import load
+    from .summary import summarize
+
+    m = load(file)
+    _echo_diags(m.warnings)
+    systems = [m.system(system_name)] if system_name else list(m.systems)
+    for s in systems:
+        m.compile(s.name)
+        click.echo(summarize(m, s))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,72 @@
+"""Running a file's `expect` lines (`fzc test`) against its compiled kernels."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Iterator, Optional
+
+import numpy as np
+
+from . import ir
+from .errors import Diagnostic, SourceMap
+from .splice import format_number
+
+
+@dataclass(frozen=True)
+class Result:
+    ok: bool
+    where: str
+    text: str
+    diagnostic: Optional[Diagnostic] = None
+
+
+def _check_text(c: ir.Check) -> str:
+    if c.op == "is":
+        return f"{c.output} is {c.label}"
+    if c.op == "in":
+        return f"{c.output} in [{format_number(c.value.value)}, {format_number(c.tol.value)}]"
+    tol = f" +- {format_number(c.tol.value)}" if c.tol is not None else ""
+    return f"{c.output} ~ {format_number(c.value.value)}{tol}"
+
+
+def check_passes(c: ir.Check, y: float, classes) -> bool:
+    """Whether output value y satisfies check c (see docs/semantics.md, Expectations)."""
+    if c.op == "is":
+        return not math.isnan(y) and classes and y == classes.index(c.label)
+    if c.op == "in":
+        return not math.isnan(y) and c.value.value <= y <= c.tol.value
+    want = c.value.value
+    if math.isnan(want):
+        return math.isnan(y)
+    if math.isnan(y):
+        return False
+    tol = c.tol.value if c.tol is not None else 1e-6 + 1e-6 * abs(want)
+    return abs(y - want) <= tol
+
+
+def run_expects(module) -> Iterator[Result]:
+    smap = SourceMap(module.text, module.path)
+    for system in module.systems:
+        if not system.expects:
+            continue
+        k = module.compile(system.name)
+        outputs = {o.name: o for o in system.outputs}
+        for e in system.expects:
+            given = dict((n, v.value) for n, v in e.inputs)
+            x = np.array([given[n] for n in k.inputs], dtype=float)
+            y = k(x)
+            for c in e.checks:
+                val = float(y[k.outputs.index(c.output)])
+                classes = list(outputs[c.output].classes)
+                where = f"{module.path}:{c.span.line}:{c.span.col}" if c.span else module.path
+                text = _check_text(c)
+                if check_passes(c, val, classes):
+                    yield Result(True, where, text)
+                else:
+                    got = (classes[int(val)] if classes and not math.isnan(val)
+                           and float(val).is_integer() and 0 <= val < len(classes)
+                           else format_number(val))
+                    d = smap.diag(f"expect failed in system {system.name}: {c.output} is {got}, "
+                                  f"expected {text}", c.span)
+                    yield Result(False, where, text, d)

@@ -1,0 +1,88 @@
+"""The Python API: a loaded `.fz` file and what can be done with it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterator, List, Mapping, Optional
+
+from . import ir
+from .errors import Diagnostic, FzError, SourceMap, did_you_mean
+from .params import Param, ParamTable, resolve
+from .parse import decode, parse
+from .splice import splice
+
+
+class Module:
+    """A checked `.fz` file: its IR, its source text and its parameters."""
+
+    def __init__(self, text: str, path: str = "<string>"):
+        from .check import check_or_raise
+
+        self.text = text
+        self.path = path
+        self.file: ir.File = parse(text, path)
+        self.warnings: List[Diagnostic] = check_or_raise(self.file, text, path)
+        self._smap = SourceMap(text, path)
+        self._table: Optional[ParamTable] = None
+
+    # ------------------------------------------------------------ systems
+    @property
+    def systems(self):
+        return self.file.systems
+
+    def system(self, name: Optional[str] = None) -> ir.System:
+        """The named system, or the file's only one when no name is given."""
+        if name is None:
+            if len(self.systems) == 1:
+                return self.systems[0]
+            names = ", ".join(s.name for s in self.systems) or "none"
+            raise FzError(Diagnostic(
+                f"{self.path} has {len(self.systems)} systems ({names}): name one", self.path))
+        s = self.file.system(name)
+        if s is None:
+            raise FzError(Diagnostic(f"{self.path} has no system '{name}'", self.path,
+                                     hint=did_you_mean(name, [x.name for x in self.systems])))
+        return s
+
+    # ------------------------------------------------------------ parameters
+    def table(self) -> ParamTable:
+        if self._table is None:
+            self._table = ParamTable.of(self.systems, self._smap)
+        return self._table
+
+    def parameters(self, system: Optional[str] = None) -> Iterator[Param]:
+        """Every parameter (tunable or fixed) in source order, all systems or one."""
+        for p in self.table():
+            if system is None or p.system == system:
+                yield p
+
+    def write_back(self, values: Mapping[str, float]) -> str:
+        """The source text with the named parameters set; all else byte-identical."""
+        t = self.table()
+        changes = [(t.params[t.index(k)].num, v) for k, v in values.items()]
+        return splice(self.text, changes)
+
+    # ------------------------------------------------------------ evaluation
+    def compile(self, system: Optional[str] = None, **options):
+        """A callable kernel for one system: k(x), k.batch(X), .inputs, .outputs."""
+        from .compile import kernel_for
+
+        return kernel_for(self, self.system(system), **options)
+
+    def __repr__(self):
+        return f"<fzc.Module {self.path} systems={[s.name for s in self.systems]}>"
+
+
+def load_text(text: str, path: str = "<string>") -> Module:
+    """Parse and check `.fz` text (raises FzError)."""
+    return Module(text, path)
+
+
+def load(path) -> Module:
+    """Read, parse and check a `.fz` file (raises FzError)."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as e:
+        raise FzError(Diagnostic(f"cannot read: {e.strerror or e}", str(path)))
+    return Module(decode(data, str(path)), str(path))
