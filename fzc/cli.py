@@ -92,6 +92,20 @@ def _read_text(path: str) -> str:
     return decode(data, path)
 
 
+def expand_paths(paths) -> List[str]:
+    """Files as given; a folder stands for the .fz files under it (sorted)."""
+    out: List[str] = []
+    for p in paths:
+        if p != "-" and Path(p).is_dir():
+            found = sorted(str(x) for x in Path(p).rglob("*.fz"))
+            if not found:
+                raise FzError(Diagnostic("no .fz files in this folder", p))
+            out += found
+        else:
+            out.append(p)
+    return out
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="fzc")
 def main():
@@ -110,7 +124,7 @@ def check(files, quiet):
     from .module import load
 
     bad = 0
-    for f in files:
+    for f in expand_paths(files):
         try:
             m = load(f)
         except FzError as e:
@@ -137,7 +151,7 @@ def fmt(files, check_only):
     from .format import format_text
 
     changed, bad = [], 0
-    for f in files:
+    for f in expand_paths(files):
         try:
             if f == "-":
                 text = sys.stdin.read()
@@ -273,7 +287,7 @@ def test_(files, verbose):
     from .module import load
 
     passed = failed = 0
-    for f in files:
+    for f in expand_paths(files):
         try:
             m = load(f)
         except FzError as e:
@@ -296,20 +310,29 @@ def test_(files, verbose):
 
 
 @main.command(name="compile")
-@click.argument("file", type=click.Path())
-@click.option("-s", "--system", "system_name", help="Only this system.")
+@click.argument("files", nargs=-1, required=True, type=click.Path())
+@click.option("-s", "--system", "system_name", help="Only this system (of a single FILE).")
 @guarded(1)
-def compile_(file, system_name):
-    """Check FILE, compile its systems and print a summary of each."""
+def compile_(files, system_name):
+    """Check FILES, compile their systems and print a summary of each."""
     from .module import load
     from .summary import summarize
 
-    m = load(file)
-    _echo_diags(m.warnings)
-    systems = [m.system(system_name)] if system_name else list(m.systems)
-    for s in systems:
-        m.compile(s.name)
-        click.echo(summarize(m, s))
+    if system_name and len(files) > 1:
+        raise FzError("--system needs a single FILE")
+    bad = 0
+    for f in expand_paths(files):
+        try:
+            m = load(f)
+            _echo_diags(m.warnings)
+            systems = [m.system(system_name)] if system_name else list(m.systems)
+            for s in systems:
+                m.compile(s.name)
+                click.echo(f"{f}: {summarize(m, s)}")
+        except FzError as e:
+            _echo_diags(e.diagnostics)
+            bad += 1
+    sys.exit(1 if bad else 0)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -66,7 +66,7 @@ class SourceMap:
     def __init__(self, text: str, path: str = "<string>"):
         self.text = text
         self.path = path
-        self._lines = text.splitlines(keepends=False) or [""]
+        self._lines = text.split("\n")  # as lark counts lines: only at \n
 
     def line_text(self, line: int) -> Optional[str]:
         if 1 <= line <= len(self._lines):

@@ -33,7 +33,9 @@ def _width(indent: str) -> int:
     return len(indent.expandtabs(8))
 
 
-_CONT_NEXT = re.compile(r"(?:and|or|then|with)\b(?!\s*:)|[,+\-*/|~]|->")
+# `*` or `/` continue only when a space, a digit or `(` follows, so that a
+# tune line may start with a pattern such as `*.center` or `**`
+_CONT_NEXT = re.compile(r"(?:and|or|then|with)\b(?!\s*:)|[,+\-|~]|[*/](?=[\s\d(])|->")
 
 
 _SETTING_KEY = re.compile(r"[ \t]*:")  # `and: product` is a setting, not a connective

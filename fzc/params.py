@@ -81,12 +81,13 @@ def slots(system: ir.System) -> List[Slot]:
                 out.append(Slot(f"{owner}.{t.name}.{pname}", num, role, owner, rng))
 
     labels = {id(r): lab for r, lab in rule_labels(system)}
+    out_ranges = {o.name: _range(o.range) for o in system.outputs}
 
     def add_rule(r: ir.Rule):
         lab = labels[id(r)]
         for c in r.consequents:
             if isinstance(c, ir.Assign):
-                rng = _range(next((o.range for o in system.outputs if o.name == c.output), None))
+                rng = out_ranges.get(c.output)
                 for lt in c.terms:
                     if lt.var is None:
                         out.append(Slot(f"rule.{lab}.{c.output}", lt.coef, "value", c.output, rng))
@@ -136,15 +137,19 @@ class _Pattern:
             for c in pattern.split(".")]
 
     def match(self, name: str) -> bool:
-        return self._m(0, name.split("."), 0)
-
-    def _m(self, i, parts, j) -> bool:
-        if i == len(self.comps):
-            return j == len(parts)
-        c = self.comps[i]
-        if c == "**":
-            return any(self._m(i + 1, parts, k) for k in range(j, len(parts) + 1))
-        return j < len(parts) and bool(c.match(parts[j])) and self._m(i + 1, parts, j + 1)
+        parts = name.split(".")
+        n, m = len(self.comps), len(parts)
+        # ok[i][j]: comps[i:] match parts[j:] (dynamic programming, no backtracking)
+        ok = [[False] * (m + 1) for _ in range(n + 1)]
+        ok[n][m] = True
+        for i in range(n - 1, -1, -1):
+            c = self.comps[i]
+            for j in range(m, -1, -1):
+                if c == "**":
+                    ok[i][j] = ok[i + 1][j] or (j < m and ok[i][j + 1])
+                else:
+                    ok[i][j] = j < m and bool(c.match(parts[j])) and ok[i + 1][j + 1]
+        return ok[0][0]
 
 
 def pattern_regex(pattern: str) -> _Pattern:
@@ -159,7 +164,7 @@ def _default_bounds(slot: Slot) -> Optional[Tuple[float, float]]:
         return (0.01 * w, w)
     if slot.role == "value" and slot.range:
         return slot.range
-    if slot.role == "weight":
+    if slot.role in ("weight", "degree"):
         return (0.0, 1.0)
     return None
 
@@ -202,7 +207,7 @@ def resolve(system: ir.System, smap: Optional[SourceMap] = None
     smap = smap or SourceMap("", "<string>")
     sl = slots(system)
     errors: List[Diagnostic] = []
-    chosen: Dict[int, Optional[Tuple[float, float]]] = {}
+    final: Dict[int, ir.TuneLine] = {}  # each parameter's last matching line
     tune = system.tune
     if tune is not None:
         for line in tune.lines:
@@ -219,10 +224,10 @@ def resolve(system: ir.System, smap: Optional[SourceMap] = None
                     errors.append(smap.diag(f"tune pattern '{pat}' matches no parameter",
                                             line.span, hint=did_you_mean(pat, [s.name for s in sl])))
                 for i in hits:
-                    if line.fixed:
-                        chosen.pop(i, None)
-                    else:
-                        chosen[i] = _bounds_for(sl[i], line, smap, errors)
+                    final[i] = line
+    chosen: Dict[int, Optional[Tuple[float, float]]] = {
+        i: _bounds_for(sl[i], line, smap, errors) for i, line in sorted(final.items())
+        if not line.fixed}
     params = []
     for i, s in enumerate(sl):
         v = s.num.value

@@ -8,6 +8,7 @@ for the formatter; the IR itself holds none.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -116,7 +117,7 @@ def _unescape(s: str) -> str:
 
 
 def _float(text: str) -> float:
-    t = text.replace(" ", "").replace("\t", "")
+    t = re.sub(r"[\s\\]", "", text)  # a sign may stand apart from its digits
     if t.lstrip("+-") == "nan":
         return math.nan
     return float(t)
@@ -126,7 +127,7 @@ def _float(text: str) -> float:
 class _ToIR(Transformer):
     def __init__(self, text: str, smap: SourceMap):
         super().__init__()
-        self.text = text
+        self.src = text
         self.smap = smap
 
     def _err(self, msg, span, hint=None):
@@ -140,7 +141,7 @@ class _ToIR(Transformer):
 
     def number(self, meta, c):
         sp = _join(_span(c[0]), _span(c[-1]))
-        raw = self.text[sp.start:sp.end]
+        raw = self.src[sp.start:sp.end]
         return ir.Num(_float(raw), raw, sp)
 
     def lit(self, meta, c):
@@ -192,6 +193,8 @@ class _ToIR(Transformer):
         return _Tag("domain", c[0], c[0].span)
 
     def unit(self, meta, c):
+        if not c or c[0] is None:  # the anonymous "in" (inches) leaves no token
+            return _Tag("unit", "in", _mspan(meta))
         return _Tag("unit", c[0].value, _span(c[0]))
 
     def doc(self, meta, c):
@@ -209,7 +212,7 @@ class _ToIR(Transformer):
             value, sp, quoted = val.value, val.span, val.kind == "text"
         else:
             value, sp, quoted = val, val.span, False
-        return ir.Setting(key.value, value, quoted, _mspan(meta), _span(key), sp)
+        return ir.Setting(str(key), value, quoted, _mspan(meta), key.span, sp)
 
     def term(self, meta, c):
         name, kind, *args = c
@@ -292,6 +295,13 @@ class _ToIR(Transformer):
                 start = e.span.start
             neg = -1.0
             e = e.operand
+        if (isinstance(e, ir.BinOp) and e.op == "*" and isinstance(e.left, ir.Neg)
+                and isinstance(e.left.operand, ir.Lit) and neg == 1.0):
+            # `-0.5*b`: unary minus binds tighter than `*`
+            if first and start is None:
+                start = e.left.span.start
+            neg = -1.0
+            e = ir.BinOp("*", e.left.operand, e.right, e.span, e.op_span)
         var = None
         var_span = None
         if isinstance(e, ir.Lit):
@@ -313,21 +323,21 @@ class _ToIR(Transformer):
             value = sign * neg * num.value
             end = num.span.end
             sp = ir.Span(s0, end, *self.smap_line_col(s0), num.span.end_line, num.span.end_col)
-            coef = ir.Num(value, self.text[s0:end], sp, binary, False)
+            coef = ir.Num(value, self.src[s0:end], sp, binary, False)
         else:
             s0 = start if start is not None else var_span.start
             end = var_span.start
             lc = self.smap_line_col(s0)
             sp = ir.Span(s0, end, lc[0], lc[1], var_span.line, var_span.col)
-            coef = ir.Num(sign * neg, self.text[s0:end], sp, binary, True)
+            coef = ir.Num(sign * neg, self.src[s0:end], sp, binary, True)
         full = ir.Span(coef.span.start, (var_span or coef.span).end, coef.span.line,
                        coef.span.col, (var_span or coef.span).end_line,
                        (var_span or coef.span).end_col)
         return ir.LinTerm(coef, var, full, var_span)
 
     def smap_line_col(self, offset: int):
-        line = self.text.count("\n", 0, offset) + 1
-        col = offset - (self.text.rfind("\n", 0, offset) + 1) + 1
+        line = self.src.count("\n", 0, offset) + 1
+        col = offset - (self.src.rfind("\n", 0, offset) + 1) + 1
         return line, col
 
     def assign(self, meta, c):
@@ -393,7 +403,7 @@ class _ToIR(Transformer):
         return _Tag("given", (str(c[0]), c[1]))
 
     def check_approx(self, meta, c):
-        out, val, tol = c
+        out, val, tol = c[0], c[1], (c[2] if len(c) > 2 else None)
         return ir.Check(str(out), "~", val, tol, None, _mspan(meta))
 
     def check_range(self, meta, c):
@@ -530,7 +540,7 @@ def decode(data: bytes, path: str) -> str:
     except UnicodeDecodeError as e:
         good = data[: e.start].decode("utf-8", "replace")
         line = good.count("\n") + 1
-        col = e.start - (good.rfind("\n") + 1) + 1 if "\n" in good else e.start + 1
+        col = len(good) - (good.rfind("\n") + 1) + 1
         raise FzError(SourceMap(good, path).diag(
             f"this file is not UTF-8 text (byte 0x{data[e.start]:02x})", line=line, col=col))
     if text.startswith("\ufeff"):
@@ -546,7 +556,8 @@ def parse_with_comments(text: str, path: str = "<string>") -> Tuple[ir.File, Lis
     layout.text = text
     if "\x00" in text:
         off = text.index("\x00")
-        line, col = _ToIR.smap_line_col(type("T", (), {"text": text})(), off)
+        line = text.count("\n", 0, off) + 1
+        col = off - (text.rfind("\n", 0, off) + 1) + 1
         raise smap.error("this file contains a NUL character; is it a binary file?",
                          line=line, col=col)
     try:

@@ -7,12 +7,17 @@ means (see fzc/params.py):
   position  a point on the variable's axis (default bounds: the range)
   width     a spread along the axis (default bounds: 1%..100% of the range width)
   shape     a slope or exponent (no default bounds: write them)
-  value     an output value (constant, linear coefficients; default: the output range
-            for `constant`, none for the others)
+  value     an output value (`constant`; default: the output range)
+  coef      a coefficient of `linear` (no default bounds)
+  degree    a membership degree (`discrete`'s y values; default: [0, 1])
 
 `fn(x, *params)` evaluates the membership degree on a numpy array x; the
 formulas follow fuzzylite 8 except `gauss`, which is the paper's
-exp(-(x - c)^2 / w^2) (no factor 1/2; `gaussian` is the usual one).
+exp(-(x - c)^2 / w^2) (no factor 1/2; `gaussian` is the usual one). NaN in
+gives NaN out; degenerate parameters (zero width, start == end) give limits,
+never NaN (see "formulas" below). `constant` and `linear` are TSK output
+terms, not memberships: `linear`'s fn takes the input matrix, and
+`linear_value(coefs, xs)` computes c0 + c1 x1 + ... + cn xn.
 """
 
 from __future__ import annotations
@@ -41,9 +46,9 @@ class TermKind:
 
     def param_roles(self, nargs: int) -> Tuple[str, ...]:
         if self.variadic == "pairs":
-            return tuple("position" if i % 2 == 0 else "value" for i in range(nargs))
+            return tuple("position" if i % 2 == 0 else "degree" for i in range(nargs))
         if self.variadic == "any":
-            return ("value",) * nargs
+            return ("coef",) * nargs
         return self.roles
 
     def arity_ok(self, nargs: int) -> bool:
@@ -96,7 +101,8 @@ _KINDS = [
              "(end - inflection) / (2 end - inflection - x), mirrored when end < inflection"),
     TermKind("semiellipse", ("start", "end"), (P, P), "upper half of an ellipse over [start, end]"),
     TermKind("binary", ("start", "direction"), (P, S),
-             "1 for x >= start when direction > 0, for x <= start when direction < 0"),
+             "1 for x >= start when direction > start (e.g. inf), for x <= start when "
+             "direction < start (e.g. -inf), else 0 (fuzzylite Binary)"),
     TermKind("discrete", (), (), "piecewise linear through the points (x1, y1), (x2, y2), ...",
              variadic="pairs"),
     TermKind("constant", ("value",), (V,), "a constant (TSK output term)"),
@@ -131,4 +137,237 @@ def membership(kind: str, x, args):
     k = KINDS[kind]
     if k.fn is None:
         raise NotImplementedError(f"term kind '{kind}' has no evaluator yet")
-    return k.fn(np.asarray(x, dtype=float), *[float(a) for a in args])
+    args = [float(getattr(a, "value", a)) for a in args]
+    if not k.arity_ok(len(args)):
+        raise ValueError(f"term kind '{kind}' takes {k.arity_text()}, got {len(args)}")
+    return k.fn(np.asarray(x, dtype=float), *args)
+
+
+# ---------------------------------------------------------------- formulas
+#
+# Each `fn(x, *params)` takes a float numpy array and returns an array of the
+# same shape. The formulas are fuzzylite 8's (pyfuzzylite term.py, C++
+# src/term/*.cpp), height 1, except `gauss` (the paper's, no 1/2). Shared rules:
+#
+# * NaN in, NaN out, for every kind (`_nan_in`), whatever branch x falls in.
+# * A degenerate term never invents a NaN for a number: where fuzzylite's
+#   formula would give 0/0, we give its limit. Zero width: 1 at the centre and
+#   0 elsewhere (gauss, gaussian, bell, spike, cosine, semiellipse); a ramp
+#   with start == end is 0 everywhere (C++ fuzzylite; pyfuzzylite says NaN);
+#   a concave with inflection == end is the increasing limit, 0 below end and
+#   1 from end on (C++ fuzzylite; pyfuzzylite gives 0 above end too).
+# * Divisions by zero in branches that np.where discards are silenced.
+
+
+def _nan_in(x, y):
+    """y, with NaN wherever x is NaN."""
+    return np.where(np.isnan(x), np.nan, y)
+
+
+def _at_centre(x, c, w, y):
+    """y, except 1 at x == c when the width w is 0 (the degenerate limit)."""
+    if w == 0:
+        return np.where(x == c, 1.0, y)
+    return y
+
+
+def _fn(name):
+    """Register `f` as the evaluator of kind `name`, with NaN propagation and
+    floating-point warnings silenced around it."""
+    def deco(f):
+        def fn(x, *params):
+            x = np.asarray(x, dtype=float)
+            params = [np.float64(p) for p in params]  # x / 0 is inf, not an exception
+            with np.errstate(all="ignore"):
+                return _nan_in(x, np.asarray(f(x, *params), dtype=float))
+        fn.__name__ = fn.__qualname__ = f"{name}_membership"
+        fn.__doc__ = f.__doc__
+        _register(name)(fn)
+        return fn
+    return deco
+
+
+@_fn("gauss")
+def _gauss(x, c, w):
+    """exp(-(x - c)^2 / w^2): the paper's Gaussian."""
+    return _at_centre(x, c, w, np.exp(-np.square(x - c) / (w * w)))
+
+
+@_fn("gaussian")
+def _gaussian(x, m, sd):
+    """exp(-(x - m)^2 / (2 sd^2)) (fuzzylite Gaussian)."""
+    return _at_centre(x, m, sd, np.exp(-np.square(x - m) / (2.0 * sd * sd)))
+
+
+@_fn("gaussian_product")
+def _gaussian_product(x, ma, sa, mb, sb):
+    """Gaussian(ma, sa) left of ma, 1 between ma and mb, Gaussian(mb, sb) right of mb."""
+    a = np.where(x < ma, _gaussian(x, ma, sa), 1.0)
+    b = np.where(x > mb, _gaussian(x, mb, sb), 1.0)
+    return a * b
+
+
+@_fn("triangle")
+def _triangle(x, a, b, c):
+    """0 outside [a, c], 1 at b, linear in between (a == b or b == c: a vertical side)."""
+    inf = np.inf
+    return np.where(
+        (x < a) | (x > c), 0.0,
+        np.where((x == b) | ((a == -inf) & (x < b)) | ((c == inf) & (x > b)), 1.0,
+                 np.where(x < b, (x - a) / (b - a), (c - x) / (c - b))))
+
+
+@_fn("trapezoid")
+def _trapezoid(x, a, b, c, d):
+    """0 outside [a, d], 1 on [b, c], linear on the sides."""
+    inf = np.inf
+    return np.where(
+        (x < a) | (x > d), 0.0,
+        np.where(((b <= x) & (x <= c)) | ((a == -inf) & (x < b)) | ((d == inf) & (x > c)), 1.0,
+                 np.where(x < b, (x - a) / (b - a), (d - x) / (d - c))))
+
+
+@_fn("bell")
+def _bell(x, c, w, s):
+    """1 / (1 + |(x - c) / w|^(2 s))."""
+    return _at_centre(x, c, w, 1.0 / (1.0 + np.power(np.abs((x - c) / w), 2.0 * s)))
+
+
+def _sig(x, i, s):
+    return 1.0 / (1.0 + np.exp(-s * (x - i)))
+
+
+@_fn("sigmoid")
+def _sigmoid(x, i, s):
+    """1 / (1 + exp(-s (x - i)))."""
+    return _sig(x, i, s)
+
+
+@_fn("sigmoid_difference")
+def _sigmoid_difference(x, left, rising, falling, right):
+    """|sigmoid(left, rising) - sigmoid(right, falling)|."""
+    return np.abs(_sig(x, left, rising) - _sig(x, right, falling))
+
+
+@_fn("sigmoid_product")
+def _sigmoid_product(x, left, rising, falling, right):
+    """sigmoid(left, rising) * sigmoid(right, falling)."""
+    return _sig(x, left, rising) * _sig(x, right, falling)
+
+
+@_fn("ramp")
+def _ramp(x, s, e):
+    """0 up to start, 1 from end, linear between; start == end: 0 (C++ fuzzylite)."""
+    if s == e:
+        return np.zeros_like(x)
+    if s < e:
+        return np.where(x <= s, 0.0, np.where(x >= e, 1.0, (x - s) / (e - s)))
+    return np.where(x >= s, 0.0, np.where(x <= e, 1.0, (s - x) / (s - e)))
+
+
+@_fn("rectangle")
+def _rectangle(x, s, e):
+    """1 on [min(s, e), max(s, e)], else 0."""
+    lo, hi = min(s, e), max(s, e)
+    return ((lo <= x) & (x <= hi)).astype(float)
+
+
+@_fn("sshape")
+def _sshape(x, s, e):
+    """0 up to s, 2((x-s)/(e-s))^2 to the midpoint, 1 - 2((x-e)/(e-s))^2 to e, then 1."""
+    return np.where(x <= s, 0.0,
+                    np.where(x <= 0.5 * (s + e), 2.0 * np.square((x - s) / (e - s)),
+                             np.where(x < e, 1.0 - 2.0 * np.square((x - e) / (e - s)), 1.0)))
+
+
+@_fn("zshape")
+def _zshape(x, s, e):
+    """1 up to s, 1 - 2((x-s)/(e-s))^2 to the midpoint, 2((x-e)/(e-s))^2 to e, then 0."""
+    return np.where(x <= s, 1.0,
+                    np.where(x < 0.5 * (s + e), 1.0 - 2.0 * np.square((x - s) / (e - s)),
+                             np.where(x < e, 2.0 * np.square((x - e) / (e - s)), 0.0)))
+
+
+@_fn("pishape")
+def _pishape(x, a, b, c, d):
+    """sshape(a, b) * zshape(c, d)."""
+    return _sshape(x, a, b) * _zshape(x, c, d)
+
+
+@_fn("spike")
+def _spike(x, c, w):
+    """exp(-|10 (x - c) / w|)."""
+    return _at_centre(x, c, w, np.exp(-np.abs(10.0 / w * (x - c))))
+
+
+@_fn("cosine")
+def _cosine(x, c, w):
+    """0.5 (1 + cos(2 pi (x - c) / w)) on [c - w/2, c + w/2], else 0."""
+    inside = (x >= c - 0.5 * w) & (x <= c + 0.5 * w) & np.isfinite(x)
+    y = np.where(inside, 0.5 * (1.0 + np.cos(2.0 / w * np.pi * (x - c))), 0.0)
+    return _at_centre(x, c, w, y)
+
+
+@_fn("concave")
+def _concave(x, i, e):
+    """(e - i) / (2e - i - x) below e when i <= e; (i - e) / (i - 2e + x) above e
+    when i > e; 1 elsewhere."""
+    if i <= e:
+        return np.where(x < e, (e - i) / (2.0 * e - i - x), 1.0)
+    return np.where(x > e, (i - e) / (i - 2.0 * e + x), 1.0)
+
+
+@_fn("semiellipse")
+def _semiellipse(x, s, e):
+    """sqrt(r^2 - (x - c)^2) / r on [s, e] (r the half width, c the middle), else 0."""
+    lo, hi = min(s, e), max(s, e)
+    r = 0.5 * (hi - lo)
+    c = lo + r
+    y = np.where((x >= lo) & (x <= hi), np.sqrt(np.maximum(0.0, r * r - np.square(x - c))) / r, 0.0)
+    return _at_centre(x, c, r, y)
+
+
+@_fn("binary")
+def _binary(x, s, d):
+    """1 for x >= s when d > s, for x <= s when d < s; 0 otherwise (fuzzylite Binary)."""
+    return (((d > s) & (x >= s)) | ((d < s) & (x <= s))).astype(float)
+
+
+@_fn("discrete")
+def _discrete(x, *xy):
+    """Linear interpolation through (x1, y1), (x2, y2), ... (sorted by x); the end
+    values beyond the first and last points (fuzzylite Discrete, numpy.interp)."""
+    px = np.asarray(xy[0::2], dtype=float)
+    py = np.asarray(xy[1::2], dtype=float)
+    order = np.argsort(px, kind="stable")
+    return np.interp(x, px[order], py[order])
+
+
+@_fn("constant")
+def _constant(x, v):
+    """The value v wherever x is a number (a TSK output term, not a membership)."""
+    return np.full_like(x, v)
+
+
+def linear_value(coefs, xs):
+    """c0 + c1 x1 + ... + cn xn for a `linear(c0, c1, ..., cn)` output term.
+
+    `xs` holds the system's inputs (derived excluded) in declaration order:
+    shape (n,) for one input vector or (N, n) for a batch; the result has
+    shape () or (N,). NaN inputs give NaN.
+    """
+    c = np.asarray([float(getattr(v, "value", v)) for v in coefs], dtype=float)
+    xs = np.asarray(xs, dtype=float)
+    if c.size < 1 or xs.shape[-1] != c.size - 1:
+        raise ValueError(f"linear term has {c.size} coefficients; the system has "
+                         f"{xs.shape[-1]} inputs, so it needs {xs.shape[-1] + 1} (c0 first)")
+    with np.errstate(all="ignore"):
+        return c[0] + np.sum(xs * c[1:], axis=-1)
+
+
+def _linear(xs, *coefs):
+    """`linear`'s fn: x is the input matrix (N, n) (or vector), not one variable."""
+    return linear_value(coefs, xs)
+
+
+_register("linear")(_linear)

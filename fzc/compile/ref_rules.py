@@ -1,0 +1,125 @@
+"""A system's rules in expanded order: plain rules, block rules, mirrors.
+
+`expand_rules(system)` lists every rule the system evaluates, in source order,
+with a mirror's rules standing where the mirror is declared. Each carries
+
+  label   the rule's label: as written, else its 1-based position among the
+          system's rules (mirrors excluded); a mirror's rules are `NAME.LABEL`
+  env     how names written in the rule resolve (alias -> variable); a name
+          not in env means itself
+  negate  outputs whose consequent coefficients are multiplied by -1
+
+Scoping: aliases rebind the names written in the rule itself (`x is T`
+conditions and linear consequents). Named conditions and derived inputs are
+global definitions and are not rebound by a block or a mirror.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Dict, FrozenSet, List, Optional
+
+from .. import ir
+from ..errors import Diagnostic, FzError
+
+
+@dataclass(frozen=True)
+class ExpandedRule:
+    label: str
+    rule: ir.Rule
+    env: Dict[str, str] = field(default_factory=dict)
+    negate: FrozenSet[str] = frozenset()
+    block: Optional[str] = None  # the block (or mirror) it came from
+
+    def resolve(self, name: str) -> str:
+        return self.env.get(name, name)
+
+
+def _err(msg, span=None):
+    """An FzError at span (line and column; the IR keeps no file name)."""
+    if span is None:
+        return FzError(msg)
+    return FzError(Diagnostic(msg, line=span.line, col=span.col))
+
+
+def expand_rules(system: ir.System) -> List[ExpandedRule]:
+    """Every rule of `system` in evaluation order (see the module doc)."""
+    blocks = {}
+    for b in system.blocks:
+        if b.name in blocks:
+            raise _err(f"two blocks are named '{b.name}'", b.span)
+        blocks[b.name] = b
+
+    # labels of written rules, by position among the system's rules
+    own: Dict[str, List[ExpandedRule]] = {}
+    position = 0
+    top: Dict[int, ExpandedRule] = {}
+    for i, item in enumerate(system.body):
+        if isinstance(item, ir.Rule):
+            position += 1
+            top[i] = ExpandedRule(item.label or str(position), item)
+        elif isinstance(item, ir.Block):
+            env = {}
+            for p in item.params:
+                if p.alias in env:
+                    raise _err(f"block '{item.name}' binds '{p.alias}' twice", p.span)
+                env[p.alias] = p.target
+            rules = []
+            for r in item.rules:
+                position += 1
+                rules.append(ExpandedRule(r.label or str(position), r, dict(env), frozenset(),
+                                          item.name))
+            own[item.name] = rules
+
+    memo: Dict[str, List[ExpandedRule]] = {}
+
+    def mirrored(m: ir.Mirror, visiting: tuple) -> List[ExpandedRule]:
+        if m.name in memo:
+            return memo[m.name]
+        if m.name in visiting:
+            raise _err(f"mirror '{m.name}' mirrors itself (through {' -> '.join(visiting)})",
+                       m.span)
+        src = blocks.get(m.source)
+        if src is None:
+            raise _err(f"mirror '{m.name}': no block named '{m.source}'", m.span)
+        mapping = {}
+        for b in m.mapping:
+            if b.alias in mapping:
+                raise _err(f"mirror '{m.name}' maps '{b.alias}' twice", b.span)
+            mapping[b.alias] = b.target
+        if isinstance(src, ir.Block):
+            source_rules = own[src.name]
+            aliases = [p.alias for p in src.params]
+        else:
+            source_rules = mirrored(src, visiting + (m.name,))
+            aliases = []
+        if aliases and set(mapping) != set(aliases):
+            raise _err(f"mirror '{m.name}' must map exactly the aliases of '{src.name}' "
+                       f"({', '.join(aliases)}), not ({', '.join(mapping) or 'none'})", m.span)
+        out = []
+        for r in source_rules:
+            if aliases:
+                env = dict(mapping)
+            else:
+                # maps input names to input names, after the source's own env
+                keys = set(r.env) | set(mapping)
+                env = {k: mapping.get(r.resolve(k), r.resolve(k)) for k in keys}
+            out.append(ExpandedRule(f"{m.name}.{r.label}", r.rule, env,
+                                    r.negate ^ frozenset(m.negate), m.name))
+        memo[m.name] = out
+        return out
+
+    expanded: List[ExpandedRule] = []
+    for i, item in enumerate(system.body):
+        if isinstance(item, ir.Rule):
+            expanded.append(top[i])
+        elif isinstance(item, ir.Block):
+            expanded.extend(own[item.name])
+        elif isinstance(item, ir.Mirror):
+            expanded.extend(mirrored(item, ()))
+    seen = set()
+    for r in expanded:
+        if r.label in seen:
+            raise _err(f"two rules are labelled '{r.label}'", r.rule.span)
+        seen.add(r.label)
+    return expanded

@@ -1,0 +1,348 @@
+"""The reference evaluator: docs/semantics.md in plain numpy, slow and plain.
+
+Every construct of the language is evaluated here the way the spec states it,
+so the compiled kernels (and anything else) can be tested against it. It is
+vectorised over the N input rows and loops over rules, terms and outputs.
+
+    ref = Reference(system)          # resolves every name now (FzError if not)
+    ref.batch(X)                     # (N, n_inputs) -> (N, n_outputs)
+    ref(x)                           # one input vector -> (n_outputs,)
+    ref.firing(X)                    # (N, n_rules), rules in expanded order
+
+Order of evaluation for a batch:
+1. inputs, clipped to their range where they say `clip: yes`;
+2. derived inputs, in declaration order, from the (clipped) inputs;
+3. each rule's firing strength: its condition (norms, hedges, named
+   conditions) times its weight; blocks and mirrors resolve their aliases;
+4. each output from the rules that conclude it (TSK weighted average/sum,
+   Mamdani aggregate and defuzzify, classify winner/weighted), `default` where
+   nothing fires, then clipped to the output range (`clip: yes`, the default).
+Classification outputs give the class index (winner) or the strength-weighted
+mean index, as floats. NaN inputs propagate to NaN outputs.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+
+from .. import ir, terms
+from ..errors import FzError
+from .ref_ops import AND_NORMS, DEFUZZIFIERS, FUNCTIONS, HEDGES, OR_NORMS, apply_hedges, fold
+from .ref_rules import ExpandedRule, expand_rules
+from .ref_tables import Tables, err
+
+_BINOPS = {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}
+
+
+class _Batch:
+    """The values of one batch: variables, memberships and named conditions."""
+
+    def __init__(self, n: int, values: dict, xin: np.ndarray):
+        self.n = n
+        self.values = values      # variable name -> (N,)
+        self.xin = xin            # (N, n_inputs), clipped: what linear terms read
+        self.memberships = {}     # (variable, term) -> (N,)
+        self.conditions = {}      # named condition -> (N,)
+
+
+class Reference:
+    """A slow, obviously correct evaluator of one `ir.System`."""
+
+    def __init__(self, system: ir.System):
+        self.system = system
+        self.tables = t = Tables(system)
+        self.inputs = tuple(system.input_names)
+        self.outputs = tuple(system.output_names)
+        self.rules = tuple(expand_rules(system))
+        self.labels = tuple(r.label for r in self.rules)
+        self._and = AND_NORMS[t.and_]
+        self._or = OR_NORMS[t.or_]
+        self._implication = AND_NORMS[t.implication]
+        self._aggregation = OR_NORMS[t.aggregation]
+        self._check_consequents()
+        # resolve every name, term and function once, on a dummy row, so a bad
+        # system fails here rather than on first use
+        self._evaluate(np.zeros((1, len(self.inputs))), every_condition=True)
+
+    # ------------------------------------------------------------ public
+    def batch(self, X) -> np.ndarray:
+        """(N, n_inputs) -> (N, n_outputs)."""
+        return self._evaluate(X)[1]
+
+    def __call__(self, x) -> np.ndarray:
+        """One input vector (or a mapping input name -> value) -> (n_outputs,)."""
+        if isinstance(x, Mapping):
+            missing = [n for n in self.inputs if n not in x]
+            if missing:
+                raise ValueError(f"no value for input(s) {', '.join(missing)}")
+            x = [x[n] for n in self.inputs]
+        x = np.asarray(x, dtype=float)
+        if x.shape != (len(self.inputs),):
+            raise ValueError(f"expected {len(self.inputs)} input values, got shape {x.shape}")
+        return self.batch(x[None, :])[0]
+
+    def firing(self, X) -> np.ndarray:
+        """(N, n_inputs) -> (N, n_rules): each rule's degree times its weight."""
+        return self._evaluate(X)[0]
+
+    # ------------------------------------------------------------ checks
+    def _check_consequents(self):
+        outs = self.tables.outputs
+        for r in self.rules:
+            for name in r.negate:
+                o = outs.get(name)
+                if o is None:
+                    raise err(f"mirror '{r.block}' negates '{name}', which is not an output")
+                if o.kind != "tsk":
+                    raise err(f"mirror '{r.block}' negates '{name}': only TSK outputs have "
+                              f"coefficients to negate")
+            for c in r.rule.consequents:
+                o = outs.get(c.output)
+                if o is None:
+                    raise err(f"rule {r.label}: '{c.output}' is not an output", c.span)
+                if isinstance(c, ir.Assign):
+                    if o.kind != "tsk":
+                        raise err(f"rule {r.label}: '{c.output} = ...' is for TSK outputs; "
+                                  f"write '{c.output} is ...'", c.span)
+                    continue
+                if o.kind == "class":
+                    if c.term not in o.classes:
+                        raise err(f"rule {r.label}: '{c.term}' is not a class of '{o.name}'",
+                                  c.term_span or c.span)
+                    if c.hedges:
+                        raise err(f"rule {r.label}: a class label takes no hedge", c.span)
+                    continue
+                if c.term not in o.terms:
+                    raise err(f"rule {r.label}: output '{o.name}' has no term '{c.term}'",
+                              c.term_span or c.span)
+                if o.kind == "tsk" and c.hedges:
+                    raise err(f"rule {r.label}: a TSK output term takes no hedge", c.span)
+                for h in c.hedges:
+                    if h not in HEDGES:
+                        raise err(f"unknown hedge '{h}'", c.span)
+
+    # ------------------------------------------------------------ evaluation
+    def _evaluate(self, X, every_condition=False):
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2 or X.shape[1] != len(self.inputs):
+            raise ValueError(f"expected an (N, {len(self.inputs)}) array, got shape {X.shape}")
+        with np.errstate(all="ignore"):
+            b = self._variables(X)
+            if every_condition:
+                for name in self.tables.conditions:
+                    self._named(name, b, ())
+            W = np.empty((X.shape[0], len(self.rules)))
+            for k, r in enumerate(self.rules):
+                w = 1.0 if r.rule.weight is None else float(r.rule.weight.value)
+                W[:, k] = self._condition(r.rule.condition, r, b, ()) * w
+            Y = np.empty((X.shape[0], len(self.outputs)))
+            for j, name in enumerate(self.outputs):
+                Y[:, j] = self._output(self.tables.outputs[name], W, b)
+        return W, Y
+
+    def _variables(self, X) -> _Batch:
+        t = self.tables
+        values = {}
+        cols = []
+        for j, name in enumerate(self.inputs):
+            v = self._clipped(t.vars[name], X[:, j].copy())
+            values[name] = v
+            cols.append(v)
+        xin = np.stack(cols, axis=1) if cols else np.zeros((X.shape[0], 0))
+        for let in t.derived:
+            v = np.broadcast_to(self._arith(let.expr, values, X.shape[0]), (X.shape[0],))
+            values[let.name] = self._clipped(t.vars[let.name], np.array(v, dtype=float))
+        return _Batch(X.shape[0], values, xin)
+
+    @staticmethod
+    def _clipped(var, v):
+        if var.clip:
+            lo, hi = var.range
+            v = np.where(np.isnan(v), v, np.minimum(np.maximum(v, lo), hi))
+        return v
+
+    def _arith(self, e, values, n):
+        """A derived input's arithmetic expression, over variables computed so far."""
+        if isinstance(e, ir.Paren):
+            return self._arith(e.inner, values, n)
+        if isinstance(e, ir.Lit):
+            return np.full(n, float(e.value.value))
+        if isinstance(e, ir.Var):
+            if e.name in values:
+                return values[e.name]
+            if e.name in self.tables.conditions:
+                raise err(f"'{e.name}' is a condition, not a number", e.span)
+            if e.name in self.tables.vars:
+                raise err(f"'{e.name}' is used before it is defined", e.span)
+            raise err(f"unknown name '{e.name}'", e.span)
+        if isinstance(e, ir.BinOp):
+            op = _BINOPS.get(e.op)
+            if op is None:
+                raise err(f"unknown operator '{e.op}'", e.op_span or e.span)
+            return op(self._arith(e.left, values, n), self._arith(e.right, values, n))
+        if isinstance(e, ir.Neg):
+            return -self._arith(e.operand, values, n)
+        if isinstance(e, ir.Call):
+            spec = FUNCTIONS.get(e.func)
+            if spec is None:
+                raise err(f"unknown function '{e.func}'", e.span)
+            f, arity = spec
+            if (arity is None and not e.args) or (arity is not None and len(e.args) != arity):
+                want = "one or more" if arity is None else str(arity)
+                raise err(f"{e.func} takes {want} argument(s), not {len(e.args)}", e.span)
+            return f(*[self._arith(a, values, n) for a in e.args])
+        raise err("a derived input is arithmetic (+ - * /, numbers, inputs, functions), "
+                  "not a condition", getattr(e, "span", None))
+
+    def _condition(self, e, rule, b, stack):
+        """A condition's degree (N,). `rule` resolves aliases (None: global scope)."""
+        if isinstance(e, ir.Paren):
+            return self._condition(e.inner, rule, b, stack)
+        if isinstance(e, ir.Is):
+            name = rule.resolve(e.var) if rule is not None else e.var
+            return apply_hedges(self._hedges(e), self._membership(name, e, b))
+        if isinstance(e, ir.Not):
+            return 1.0 - self._condition(e.operand, rule, b, stack)
+        if isinstance(e, ir.And):
+            return fold(self._and, [self._condition(x, rule, b, stack) for x in e.operands])
+        if isinstance(e, ir.Or):
+            return fold(self._or, [self._condition(x, rule, b, stack) for x in e.operands])
+        if isinstance(e, ir.Var):
+            if e.name in self.tables.conditions:
+                return self._named(e.name, b, stack)
+            raise err(f"'{e.name}' is not a named condition", e.span)
+        raise err("expected a condition (`x is T`, and, or, not, a named condition)",
+                  getattr(e, "span", None))
+
+    def _named(self, name, b, stack):
+        """A named condition, evaluated once per batch in the global scope."""
+        if name in b.conditions:
+            return b.conditions[name]
+        if name in stack:
+            raise err(f"condition '{name}' refers to itself ({' -> '.join(stack + (name,))})",
+                      self.tables.conditions[name].span)
+        v = self._condition(self.tables.conditions[name].expr, None, b, stack + (name,))
+        b.conditions[name] = v
+        return v
+
+    @staticmethod
+    def _hedges(e):
+        for h in e.hedges:
+            if h not in HEDGES:
+                raise err(f"unknown hedge '{h}'", e.span)
+        return e.hedges
+
+    def _membership(self, name, e, b):
+        var = self.tables.vars.get(name)
+        if var is None:
+            what = "an output" if name in self.tables.outputs else (
+                "a condition" if name in self.tables.conditions else "not an input")
+            raise err(f"'{e.var}'" + (f" (bound to '{name}')" if name != e.var else "")
+                      + f" is {what}; `x is T` needs an input, a derived input or an alias",
+                      e.var_span or e.span)
+        term = var.terms.get(e.term)
+        if term is None:
+            raise err(f"'{name}' has no term '{e.term}'", e.term_span or e.span)
+        if term.kind in terms.OUTPUT_ONLY:
+            raise err(f"{term.kind}(...) is a TSK output term, not a membership function",
+                      e.term_span or e.span)
+        key = (name, e.term)
+        if key not in b.memberships:
+            b.memberships[key] = terms.membership(term.kind, b.values[name], term.args)
+        return b.memberships[key]
+
+    # ------------------------------------------------------------ outputs
+    def _concluding(self, name):
+        """(rule index, expanded rule, consequent) for every consequent of `name`."""
+        for k, r in enumerate(self.rules):
+            for c in r.rule.consequents:
+                if c.output == name:
+                    yield k, r, c
+
+    def _output(self, o, W, b):
+        if o.kind == "tsk":
+            return self._tsk(o, W, b)
+        if o.kind == "mamdani":
+            return self._mamdani(o, W)
+        return self._classify(o, W)
+
+    def _finish(self, o, value, empty):
+        """Clip a computed value to the range (clip: yes), then `default` where
+        nothing fired. NaN stays NaN."""
+        if o.clip:
+            lo, hi = o.range
+            value = np.where(np.isnan(value), value, np.minimum(np.maximum(value, lo), hi))
+        return np.where(empty, o.default, value)
+
+    def _tsk(self, o, W, b):
+        num = np.zeros(b.n)
+        den = np.zeros(b.n)
+        for k, r, c in self._concluding(o.name):
+            z = self._tsk_value(o, r, c, b)
+            num = num + W[:, k] * z
+            den = den + W[:, k]
+        value = num / den if self.tables.defuzzify == "weighted_average" else num
+        return self._finish(o, value, den == 0.0)
+
+    def _tsk_value(self, o, r: ExpandedRule, c, b):
+        """A TSK consequent's value z (N,), negated when a mirror says so."""
+        if isinstance(c, ir.Assign):
+            z = np.zeros(b.n)
+            for lt in c.terms:
+                if lt.var is None:
+                    z = z + float(lt.coef.value)
+                    continue
+                name = r.resolve(lt.var)
+                if name not in b.values:
+                    raise err(f"rule {r.label}: '{lt.var}' is not an input", lt.var_span or lt.span)
+                z = z + float(lt.coef.value) * b.values[name]
+        else:
+            t = o.terms[c.term]
+            if t.kind == "constant":
+                z = np.full(b.n, float(t.args[0].value))
+            else:
+                try:
+                    z = terms.linear_value(t.args, b.xin)
+                except ValueError as e:
+                    raise err(f"output '{o.name}', term '{t.name}': {e}", t.span)
+        return -z if o.name in r.negate else z
+
+    def _mamdani(self, o, W):
+        lo, hi = o.range
+        R = self.tables.resolution
+        # the grid lo + (i + 0.5) dx, dx = (hi - lo) / R computed first (as
+        # fuzzylite does): the rounding decides ties on a plateau (mom, som, lom)
+        y = lo + (np.arange(R) + 0.5) * ((hi - lo) / R)
+        agg = None
+        for k, r, c in self._concluding(o.name):
+            t = o.terms[c.term]
+            m = apply_hedges(c.hedges, terms.membership(t.kind, y, t.args))
+            part = self._implication(W[:, k][:, None], m[None, :])
+            agg = part if agg is None else self._aggregation(agg, part)
+        if agg is None:
+            return np.full(W.shape[0], o.default)
+        value = DEFUZZIFIERS[self.tables.defuzzify](y, agg)
+        value = np.where(np.isnan(agg).any(axis=1), np.nan, value)
+        return self._finish(o, value, np.all(agg == 0.0, axis=1))
+
+    def _classify(self, o, W):
+        K = len(o.classes)
+        strength = [None] * K
+        for k, r, c in self._concluding(o.name):
+            i = o.classes.index(c.term)
+            w = W[:, k]
+            strength[i] = w if strength[i] is None else self._aggregation(strength[i], w)
+        S = np.stack([np.zeros(W.shape[0]) if s is None else s for s in strength], axis=1)
+        if self.tables.classify == "winner":
+            value = np.argmax(S, axis=1).astype(float)
+        else:
+            value = S @ np.arange(K, dtype=float) / S.sum(axis=1)
+        value = np.where(np.isnan(S).any(axis=1), np.nan, value)
+        return np.where(np.all(S == 0.0, axis=1), o.default, value)
+
+
+def evaluate(system: ir.System, X) -> np.ndarray:
+    """Evaluate `system` on the rows of X: (N, n_inputs) -> (N, n_outputs)."""
+    return Reference(system).batch(X)

@@ -1,0 +1,911 @@
+"""Semantic diff of two `.fz` files: what changed in meaning, not in text.
+
+Two files are compared through their IR, whose equality already ignores
+layout, comments and number spelling (`60`, `60.0`, `6e1` are one number).
+On top of that the diff ignores what carries no meaning: redundant
+parentheses that only restate the left fold of an `and`/`or` chain, the order
+of the terms of a linear consequent, the order of the values and checks of an
+`expect` line, the order of settings and of labelled rules. Block aliases
+compare by position, so renaming one is a rename, not a change of its rules.
+
+Renames are told apart from edits: an entity missing on one side and one on
+the other side with the same content under another name is a rename. Rules
+and expressions of the old file are compared after the rename maps are
+applied, so renaming a term does not make every rule that uses it "changed".
+
+Output is a list of `Change`s in a deterministic order: per system, the
+changes in the source order of the new file, then the removed items in the
+source order of the old file; systems in the new file's order, removed
+systems last. `render` turns them into text; `git_driver` is a git external
+diff command (`python3 -m fzc.diff` works as one).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import sys
+from dataclasses import dataclass
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
+
+from . import ir
+from .errors import Diagnostic, FzError
+from .params import rule_labels, slots
+from .format import format_consequent as _consequent
+from .format import format_expr as _expr
+from .format import format_name as _name
+from .format import format_string as _quote
+from .splice import format_number
+
+
+@dataclass(frozen=True)
+class Change:
+    """One difference in meaning.
+
+    kind: system | setting | variable | term | rule | parameter | block | expect | tune
+    action: added | removed | changed | renamed
+    what: the entity, named as in the new file (the old file for `removed`);
+    old/new: its text before and after (None for the side that lacks it). For
+    a rename, old and new are the old and new names.
+    """
+
+    system: str
+    kind: str
+    what: str
+    old: Optional[str]
+    new: Optional[str]
+    action: str
+
+
+# ================================================================ printing
+# Expressions, names, texts and consequents print through fzc.format; the
+# pieces below (terms, declarations on one line, blocks, expect and tune
+# lines) are the diff's own one-line summaries.
+
+
+def _num(n: ir.Num) -> str:
+    return format_number(n.value)
+
+
+def _rule_text(r: ir.Rule, block: Optional[str] = None) -> str:
+    s = f"if {_expr(r.condition)} then {', '.join(_consequent(c) for c in r.consequents)}"
+    if r.weight is not None:
+        s += f" with {_num(r.weight)}"
+    return f"(block {block}) {s}" if block else s
+
+
+def _term_text(t: ir.Term) -> str:
+    return f"{t.kind}({', '.join(_num(a) for a in t.args)})"
+
+
+def _range_text(r: Optional[ir.Range]) -> Optional[str]:
+    return None if r is None else f"[{_num(r.lo)}, {_num(r.hi)}]"
+
+
+def _value_text(s: ir.Setting) -> str:
+    if isinstance(s.value, ir.Num):
+        return _num(s.value)
+    return _quote(s.value) if s.quoted else s.value
+
+
+def _bindings(bs: Sequence[ir.Binding]) -> str:
+    return "(" + ", ".join(f"{_name(b.alias)} = {_name(b.target)}" for b in bs) + ")" if bs else ""
+
+
+def _decl_head(d) -> str:
+    """The first line of a variable declaration, without its indented body."""
+    if isinstance(d, ir.Input):
+        parts = ["input " + ", ".join(_name(n) for n in d.names)]
+    else:
+        parts = [f"{_CATEGORY[type(d)]} {_name(d.name)}"]
+    if isinstance(d, ir.Output) and d.classes:
+        parts[0] += ": " + " | ".join(_name(c) for c in d.classes)
+    if getattr(d, "domain", None):
+        parts[0] += f": {_name(d.domain)}"
+    if d.range is not None:
+        parts.append("in " + _range_text(d.range))
+    if d.unit:
+        parts.append(d.unit)
+    if isinstance(d, ir.Let):
+        parts.append("= " + _expr(d.expr))
+    if d.doc is not None:
+        parts.append(_quote(d.doc))
+    return " ".join(parts)
+
+
+def _decl_text(d) -> str:
+    """A declaration on one line: its head, then its terms and settings."""
+    body = [f"{_name(t.name)} = {_term_text(t)}" for t in d.terms]
+    body += [f"{s.key}: {_value_text(s)}" for s in d.settings]
+    return _decl_head(d) + ("; " + ", ".join(body) if body else "")
+
+
+def _block_text(b) -> str:
+    if isinstance(b, ir.Mirror):
+        s = f"block {_name(b.name)} = mirror {_name(b.source)}{_bindings(b.mapping)}"
+        return s + (", negate " + ", ".join(_name(n) for n in b.negate) if b.negate else "")
+    n = len(b.rules)
+    return f"block {_name(b.name)}{_bindings(b.params)} ({n} rule{'s' * (n != 1)})"
+
+
+def _check_text(c: ir.Check) -> str:
+    if c.op == "is":
+        return f"{_name(c.output)} is {_name(c.label)}"
+    if c.op == "in":
+        return f"{_name(c.output)} in [{_num(c.value)}, {_num(c.tol)}]"
+    tol = f" +- {_num(c.tol)}" if c.tol is not None else ""
+    return f"{_name(c.output)} ~ {_num(c.value)}{tol}"
+
+
+def _expect_text(e: ir.Expect) -> str:
+    given = ", ".join(f"{_name(n)} = {_num(v)}" for n, v in e.inputs)
+    return f"{given} -> {', '.join(_check_text(c) for c in e.checks)}"
+
+
+def _tune_text(t: ir.TuneLine) -> str:
+    s = ("fix " if t.fixed else "") + ", ".join(t.patterns)
+    if t.bounds == "range":
+        s += " in range"
+    elif t.bounds is not None:
+        lo, hi = t.bounds
+        pct = lambda b: _num(b.value) + ("%" if b.percent else "")
+        s += f" in [{pct(lo)}, {pct(hi)}]" + (" of range" if lo.percent or hi.percent else "")
+    return s
+
+
+def _system_kind(s: ir.System) -> str:
+    return f"{s.kind} {s.order}" if s.order is not None else s.kind
+
+
+def _system_text(s: ir.System) -> str:
+    def count(n, word):
+        return f"{n} {word}{'s' * (n != 1)}"
+    return (f"{_system_kind(s)}; {count(len(s.input_names), 'input')}, "
+            f"{count(len(s.outputs), 'output')}, {count(len(rule_labels(s)), 'rule')}")
+
+
+# ================================================================ normalising
+
+_CATEGORY = {ir.Domain: "domain", ir.Input: "input", ir.Let: "let", ir.Output: "output"}
+
+
+def _map_nums(x, f):
+    """A copy of an IR value (node, tuple, str) with every Num replaced by f(num)."""
+    if isinstance(x, ir.Num):
+        return f(x)
+    if isinstance(x, tuple):
+        return tuple(_map_nums(i, f) for i in x)
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        kw = {fl.name: _map_nums(getattr(x, fl.name), f)
+              for fl in dataclasses.fields(x) if fl.compare}
+        return dataclasses.replace(x, **kw)
+    return x
+
+
+def _skeleton(x):
+    """x with every number blanked: equal skeletons differ in numbers only."""
+    zero = ir.Num(0.0)
+    return _map_nums(x, lambda n: zero)
+
+
+def _nums(x) -> List[ir.Num]:
+    """The Nums of x in a fixed traversal order (pairs up equal skeletons)."""
+    out: List[ir.Num] = []
+    _map_nums(x, lambda n: out.append(n) or n)
+    return out
+
+
+class _Side:
+    """What one system declares, indexed for lookups: names, owners, rules, slots."""
+
+    def __init__(self, system: ir.System):
+        self.system = system
+        self.decl: Dict[str, object] = {}  # variable name -> its declaration
+        self.pos: Dict[str, Tuple[int, ...]] = {}  # name -> (body index, 0, name index)
+        for i, item in enumerate(system.body):
+            if isinstance(item, ir.Input):
+                for j, n in enumerate(item.names):
+                    self.decl.setdefault(n, item)
+                    self.pos.setdefault(n, (i, 0, j))
+            elif isinstance(item, (ir.Domain, ir.Let, ir.Output)):
+                self.decl.setdefault(item.name, item)
+                self.pos.setdefault(item.name, (i, 0, 0))
+        self.domains = {d.name: d for d in reversed(system.domains)}
+        self.index = {id(x): i for i, x in enumerate(system.body)}  # item -> body index
+        self._names_of: Dict[int, frozenset] = {}  # id(declaration) -> its term names
+        self.slot_name = {id(s.num): s.name for s in slots(system)}
+        labels = {id(r): lab for r, lab in rule_labels(system)}
+        # (rule, label, block or None, position)
+        self.rules: List[Tuple[ir.Rule, str, Optional[ir.Block], Tuple[int, int]]] = []
+        for i, item in enumerate(system.body):
+            if isinstance(item, ir.Rule):
+                self.rules.append((item, labels[id(item)], None, (i, 0)))
+            elif isinstance(item, ir.Block):
+                for j, r in enumerate(item.rules):
+                    self.rules.append((r, labels[id(r)], item, (i, j)))
+        self.blocks: Dict[str, Tuple[object, int]] = {}
+        for i, item in enumerate(system.body):
+            if isinstance(item, (ir.Block, ir.Mirror)):
+                self.blocks.setdefault(item.name, (item, i))
+
+    def primary(self, name: str) -> str:
+        """The owner name of a variable's terms: the first name of its declaration."""
+        d = self.decl.get(name)
+        return d.names[0] if isinstance(d, ir.Input) else name
+
+    def owners(self) -> List[Tuple[str, object, int]]:
+        """Every declaration that owns terms, as (owner name, declaration, body index)."""
+        return [(item.names[0] if isinstance(item, ir.Input) else item.name, item, i)
+                for i, item in enumerate(self.system.body) if type(item) in _CATEGORY]
+
+    def term_owner(self, var: str, term: str) -> str:
+        """Which declaration's term `var is term` reads: its own, else its domain's."""
+        d = self.decl.get(var)
+        if d is None:
+            return var
+        if term in self._term_names(d):
+            return self.primary(var)
+        dom = self.domains.get(getattr(d, "domain", None) or "")
+        if dom is not None and term in self._term_names(dom):
+            return dom.name
+        return self.primary(var)
+
+    def _term_names(self, decl) -> frozenset:
+        got = self._names_of.get(id(decl))
+        if got is None:
+            got = self._names_of[id(decl)] = frozenset(t.name for t in decl.terms)
+        return got
+
+
+_ALIAS = "\x00alias"  # cannot occur in a name (a NUL stops the parser)
+
+
+class _Names:
+    """Rename maps from the old system's names to the new one's.
+
+    An empty instance is the identity, used to normalise the new side.
+    """
+
+    def __init__(self):
+        self.var: Dict[str, str] = {}  # old variable/domain name -> new
+        self.term: Dict[Tuple[str, str], str] = {}  # (old owner, old term) -> new term
+        self.owner: Dict[str, str] = {}  # old term owner -> new term owner
+        self.block: Dict[str, str] = {}
+        self.label: Dict[str, str] = {}  # old rule label -> new
+
+    def v(self, name: str) -> str:
+        return self.var.get(name, name)
+
+
+class _Canon:
+    """Normal forms of one side's expressions and rules, in the new side's names."""
+
+    def __init__(self, side: _Side, names: _Names):
+        self.side = side
+        self.names = names
+
+    def _var(self, name: str, aliases: Dict[str, Tuple[int, str]]) -> str:
+        if name in aliases:
+            return f"{_ALIAS}{aliases[name][0]}"
+        return self.names.v(name)
+
+    def _term(self, var: str, term: str, aliases) -> str:
+        target = aliases[var][1] if var in aliases else var
+        owner = self.side.term_owner(target, term)
+        return self.names.term.get((owner, term), term)
+
+    def expr(self, e, aliases=None):
+        """Parentheses dropped, left-nested `and`/`or` chains flattened, names mapped."""
+        aliases = aliases or {}
+        e = ir.strip_parens(e)
+        if isinstance(e, ir.Var):
+            return ir.Var(self._var(e.name, aliases))
+        if isinstance(e, ir.Lit):
+            return ir.Lit(e.value)
+        if isinstance(e, ir.BinOp):
+            return ir.BinOp(e.op, self.expr(e.left, aliases), self.expr(e.right, aliases))
+        if isinstance(e, ir.Neg):
+            return ir.Neg(self.expr(e.operand, aliases))
+        if isinstance(e, ir.Call):
+            return ir.Call(e.func, tuple(self.expr(a, aliases) for a in e.args))
+        if isinstance(e, ir.Is):
+            return ir.Is(self._var(e.var, aliases), self._term(e.var, e.term, aliases), e.hedges)
+        if isinstance(e, ir.Not):
+            return ir.Not(self.expr(e.operand, aliases))
+        if isinstance(e, (ir.And, ir.Or)):
+            ops = [self.expr(x, aliases) for x in e.operands]
+            if type(ops[0]) is type(e):  # (a and b) and c == a and b and c (left fold)
+                ops[:1] = ops[0].operands
+            return type(e)(tuple(ops))
+        return e
+
+    def consequent(self, c, aliases):
+        out = self.names.v(c.output)
+        if isinstance(c, ir.Assign):
+            terms = [ir.LinTerm(t.coef, None if t.var is None else self._var(t.var, aliases))
+                     for t in c.terms]
+            terms.sort(key=lambda t: (t.var is not None, t.var or ""))
+            return ir.Assign(out, tuple(terms))
+        return ir.IsTerm(out, self.names.term.get((c.output, c.term), c.term), c.hedges)
+
+    @staticmethod
+    def aliases(block: Optional[ir.Block]) -> Dict[str, Tuple[int, str]]:
+        """A block's aliases -> (position, bound input): aliases compare by position."""
+        if block is None:
+            return {}
+        return {b.alias: (i, b.target) for i, b in enumerate(block.params)}
+
+    def rule(self, r: ir.Rule, block: Optional[ir.Block]):
+        """A rule's meaning without its label or block: (condition, consequents, weight)."""
+        al = self.aliases(block)
+        return (self.expr(r.condition, al),
+                tuple(self.consequent(c, al) for c in r.consequents),
+                r.weight)
+
+    def block_of(self, block: Optional[ir.Block]) -> Optional[str]:
+        return None if block is None else self.names.block.get(block.name, block.name)
+
+
+def _by_key(items: Iterable, key) -> Dict[tuple, object]:
+    """Items by (key, n), n counting repeats: duplicates (an error) pair in order."""
+    out: Dict[tuple, object] = {}
+    seen: Dict[object, int] = {}
+    for x in items:
+        k = key(x)
+        out[(k, seen.get(k, 0))] = x
+        seen[k] = seen.get(k, 0) + 1
+    return out
+
+
+def _term_name(t: ir.Term) -> str:
+    return t.name
+
+
+def _pair_by(old: Sequence, new: Sequence, key) -> List[Tuple[int, int]]:
+    """Pair items of old and new whose keys are equal, first come first served.
+
+    key(item, "old" | "new") must be hashable.
+    """
+    free: Dict[object, List[int]] = {}
+    for i, o in enumerate(old):
+        free.setdefault(key(o, "old"), []).append(i)
+    pairs = []
+    for j, n in enumerate(new):
+        waiting = free.get(key(n, "new"))
+        if waiting:
+            pairs.append((waiting.pop(0), j))
+    return pairs
+
+
+# ================================================================ system diff
+
+
+class _SystemDiff:
+    """The changes between two versions of one system (matched by name or content)."""
+
+    def __init__(self, a: ir.System, b: ir.System):
+        self.a, self.b = _Side(a), _Side(b)
+        self.names = _Names()
+        self.ca = _Canon(self.a, self.names)  # old side, mapped to new names
+        self.cb = _Canon(self.b, _Names())  # new side, as is
+        self.out: List[Tuple[tuple, Change]] = []
+
+    # ---------------------------------------------------------- output
+    def emit(self, pos, kind, what, old, new, action, removed=False):
+        """Record a change at a position of the new file (or of the old one if removed)."""
+        key = (1 if removed else 0, tuple(pos), len(self.out))
+        self.out.append((key, Change(self.b.system.name, kind, what, old, new, action)))
+
+    def run(self) -> List[Change]:
+        a, b = self.a.system, self.b.system
+        if (a.kind, a.order) != (b.kind, b.order):
+            self.emit((-1,), "system", b.name, _system_kind(a), _system_kind(b), "changed")
+        self.settings(a.settings, b.settings, None, lambda s: self._body_pos(self.b, s),
+                      lambda s: self._body_pos(self.a, s))
+        self.variables()
+        self.terms()
+        self.input_order()
+        self.blocks()
+        self.rules()
+        self.mirrors()
+        self.sequence("expect", a.expects, b.expects, self._expect_key, _expect_text)
+        ta = a.tune.lines if a.tune else ()
+        tb = b.tune.lines if b.tune else ()
+        self.sequence("tune", ta, tb, self._tune_key, _tune_text)
+        return [c for _, c in sorted(self.out, key=lambda kc: kc[0])]
+
+    @staticmethod
+    def _body_pos(side: _Side, item) -> Tuple[int, ...]:
+        return (side.index.get(id(item), len(side.system.body)),)
+
+    # ---------------------------------------------------------- settings
+    def settings(self, sa, sb, owner, pos_b, pos_a):
+        """`key: value` lines, by key (system settings when owner is None)."""
+        da, db = _by_key(sa, lambda s: s.key), _by_key(sb, lambda s: s.key)
+        what = (lambda k: k) if owner is None else (lambda k: f"{owner}.{k}")
+        for k, s in db.items():
+            o = da.get(k)
+            if o is None:
+                self.emit(pos_b(s), "setting", what(s.key), None, _value_text(s), "added")
+            elif (o.value, o.quoted) != (s.value, s.quoted):
+                self.emit(pos_b(s), "setting", what(s.key), _value_text(o), _value_text(s),
+                          "changed")
+        for k, s in da.items():
+            if k not in db:
+                self.emit(pos_a(s), "setting", what(s.key), _value_text(s), None, "removed",
+                          removed=True)
+
+    # ---------------------------------------------------------- variables
+    def _var_sig(self, side: _Side, canon: _Canon, name: str, loose: bool = False):
+        """A variable's content without its name: equal signatures mean a rename.
+
+        loose: without the names of its terms (a variable renamed along with
+        some of its terms); their kinds and arguments must still agree.
+        """
+        d = side.decl[name]
+        dom = getattr(d, "domain", None)
+        expr = canon.expr(d.expr) if isinstance(d, ir.Let) else None
+        terms = tuple((t.kind, t.args) for t in d.terms) if loose else d.terms
+        return (type(d), d.range, canon.names.v(dom) if dom else None, d.unit, d.doc,
+                getattr(d, "classes", ()), terms, d.settings, expr)
+
+    def variables(self):
+        """Match variables by name, then renames by content; report what differs."""
+        a, b = self.a, self.b
+        # categories in dependency order: a let's signature reads renamed inputs
+        for cat in (ir.Domain, ir.Input, ir.Let, ir.Output):
+            old = [n for n, d in a.decl.items() if isinstance(d, cat) and n not in b.decl]
+            new = [n for n, d in b.decl.items() if isinstance(d, cat) and n not in a.decl]
+            if cat is ir.Let:
+                self._match_owners()  # let conditions read terms that may be renamed
+            for loose in (False, True):  # then allowing its terms' names to differ too
+                for i, j in _pair_by(old, new, lambda n, s: self._var_sig(
+                        a if s == "old" else b, self.ca if s == "old" else self.cb, n, loose)):
+                    self.names.var[old[i]] = new[j]
+                old = [n for n in old if n not in self.names.var]
+                new = [n for n in new if n not in self.names.var.values()]
+        self._match_owners()
+        inv = {v: k for k, v in self.names.var.items()}
+        seen_decls = set()
+        for n, d in b.decl.items():
+            o = inv.get(n, n)
+            pos = b.pos[n]
+            if o not in a.decl:
+                self.emit(pos, "variable", n, None, _decl_text(d), "added")
+                continue
+            if o != n:
+                self.emit(pos, "variable", n, o, n, "renamed")
+            if id(d) not in seen_decls:  # a declaration's fields, once for all its names
+                seen_decls.add(id(d))
+                self.fields(a.decl[o], d, b.primary(n), pos)
+        for n, d in a.decl.items():
+            if n not in b.decl and n not in self.names.var:
+                self.emit(a.pos[n], "variable", n, _decl_text(d), None, "removed", removed=True)
+
+    def fields(self, da, db, owner: str, pos):
+        """The head of a declaration (kind, range, domain, unit, doc, classes, expr)."""
+        ta, tb = _CATEGORY[type(da)], _CATEGORY[type(db)]
+        rows = [("declaration", ta, tb, ta, tb)]
+        rows.append(("range", da.range, db.range, _range_text(da.range), _range_text(db.range)))
+        dom_a, dom_b = getattr(da, "domain", None), getattr(db, "domain", None)
+        rows.append(("domain", self.names.v(dom_a) if dom_a else None, dom_b, dom_a, dom_b))
+        rows.append(("unit", da.unit, db.unit, da.unit, db.unit))
+        rows.append(("doc", da.doc, db.doc, da.doc and _quote(da.doc), db.doc and _quote(db.doc)))
+        ca, cb = getattr(da, "classes", ()), getattr(db, "classes", ())
+        mapped = tuple(self.names.term.get((getattr(da, "name", ""), x), x) for x in ca)
+        rows.append(("classes", mapped, cb, " | ".join(ca) or None, " | ".join(cb) or None))
+        if isinstance(da, ir.Let) or isinstance(db, ir.Let):
+            ea = self.ca.expr(da.expr) if isinstance(da, ir.Let) else None
+            eb = self.cb.expr(db.expr) if isinstance(db, ir.Let) else None
+            rows.append(("expr", ea, eb, ea and _expr(da.expr), eb and _expr(db.expr)))
+        for field, va, vb, text_a, text_b in rows:
+            if va != vb:
+                action = "added" if text_a is None else "removed" if text_b is None else "changed"
+                self.emit(pos, "variable", f"{owner}.{field}", text_a, text_b, action)
+        self.settings(da.settings, db.settings, owner, lambda s: pos, lambda s: pos)
+
+    def input_order(self):
+        """Input order is meaning: `linear` terms and the kernel's arguments follow it."""
+        a, b = self.a.system, self.b.system
+        inv = {v: k for k, v in self.names.var.items()}
+        old = [self.names.v(n) for n in a.input_names]
+        kept_old = [n for n in old if n in b.input_names]
+        kept_new = [n for n in b.input_names if inv.get(n, n) in a.input_names]
+        if kept_old != kept_new:
+            self.emit((-1,), "variable", "input order", ", ".join(kept_old),
+                      ", ".join(kept_new), "changed")
+
+    # ---------------------------------------------------------- terms
+    def _match_owners(self):
+        """Pair each new term owner with the old one (through variable renames)."""
+        inv = {v: k for k, v in self.names.var.items()}
+        self.owner_pairs = []
+        a_owners = _by_key(self.a.owners(), lambda o: o[0])
+        for (_, n), (owner, d, i) in _by_key(self.b.owners(), lambda o: o[0]).items():
+            names = d.names if isinstance(d, ir.Input) else (d.name,)
+            old = next((inv.get(x, x) for x in names if inv.get(x, x) in self.a.decl), None)
+            if old is None or (self.a.primary(old), n) not in a_owners:
+                continue
+            a_owner, a_decl, _ = a_owners[(self.a.primary(old), n)]
+            self.names.owner[a_owner] = owner
+            self.owner_pairs.append((a_owner, a_decl, owner, d, i))
+            for ta, tb in self._term_renames(a_decl, d):
+                self.names.term[(a_owner, ta.name)] = tb.name
+            ca, cb = getattr(a_decl, "classes", ()), getattr(d, "classes", ())
+            if len(ca) == len(cb):  # a label's index is its meaning: renamed in place
+                for x, y in zip(ca, cb):
+                    if x != y and x not in cb and y not in ca:
+                        self.names.term[(a_owner, x)] = y
+
+    @staticmethod
+    def _term_renames(da, db) -> List[Tuple[ir.Term, ir.Term]]:
+        """Terms missing on one side paired with same kind and arguments on the other."""
+        na, nb = {t.name for t in da.terms}, {t.name for t in db.terms}
+        old = [t for t in da.terms if t.name not in nb]
+        new = [t for t in db.terms if t.name not in na]
+        return [(old[i], new[j]) for i, j in _pair_by(old, new, lambda t, s: (t.kind, t.args))]
+
+    def terms(self):
+        """Terms per owner: added, removed, renamed, kind changed, parameters changed."""
+        for a_owner, da, owner, db, i in self.owner_pairs:
+            ta, tb = _by_key(da.terms, _term_name), _by_key(db.terms, _term_name)
+            renamed = {self.names.term[(a_owner, t.name)]: t for t in da.terms
+                       if (a_owner, t.name) in self.names.term}
+            for j, (k, t) in enumerate(tb.items()):
+                pos = (i, 1, j)
+                what = f"{owner}.{t.name}"
+                o = ta.get(k)
+                if o is None and k[1] == 0 and t.name in renamed:
+                    o = renamed[t.name]
+                    self.emit(pos, "term", what, f"{owner}.{o.name}", what, "renamed")
+                if o is None:
+                    self.emit(pos, "term", what, None, _term_text(t), "added")
+                elif (o.kind, len(o.args)) != (t.kind, len(t.args)):
+                    self.emit(pos, "term", what, _term_text(o), _term_text(t), "changed")
+                else:
+                    self.parameters(pos, o.args, t.args)
+            for j, (k, t) in enumerate(ta.items()):
+                if k not in tb and not (k[1] == 0 and (a_owner, t.name) in self.names.term):
+                    self.emit((i, 1, j), "term", f"{owner}.{t.name}", _term_text(t), None,
+                              "removed", removed=True)
+            self.classes(a_owner, da, owner, db, i)
+
+    def classes(self, a_owner, da, owner, db, i):
+        """Class labels renamed in place: a new label where an old one, gone, stood."""
+        for x, y in zip(getattr(da, "classes", ()), getattr(db, "classes", ())):
+            if self.names.term.get((a_owner, x)) == y:
+                self.emit((i, 1, -1), "term", f"{owner}.{y}", f"{owner}.{x}", f"{owner}.{y}",
+                          "renamed")
+
+    def parameters(self, pos, nums_a: Sequence[ir.Num], nums_b: Sequence[ir.Num]) -> bool:
+        """Report differing numbers as parameter changes; False if one is not a parameter."""
+        diffs = [(x, y) for x, y in zip(nums_a, nums_b) if x != y]
+        if any(id(y) not in self.b.slot_name for _, y in diffs):
+            return False
+        for k, (x, y) in enumerate(diffs):
+            self.emit(tuple(pos) + (k,), "parameter", self.b.slot_name[id(y)], _num(x), _num(y),
+                      "changed")
+        return True
+
+    # ---------------------------------------------------------- blocks
+    def _block_sig(self, side: _Side, canon: _Canon, blk):
+        """A block's content without its name: bound inputs and rules, by position."""
+        if isinstance(blk, ir.Mirror):
+            return ("mirror",) + self._mirror_key(side, canon, blk)
+        return ("block", tuple(canon.names.v(p.target) for p in blk.params),
+                tuple(canon.rule(r, blk) for r in blk.rules))
+
+    def _mirror_key(self, side: _Side, canon: _Canon, m: ir.Mirror):
+        src = side.blocks.get(m.source, (None, 0))[0]
+        pos = {p.alias: i for i, p in enumerate(src.params)} if isinstance(src, ir.Block) else {}
+        mapping = tuple(sorted(
+            ((pos[x.alias], "") if x.alias in pos else (-1, canon.names.v(x.alias)))
+            + (canon.names.v(x.target),) for x in m.mapping))
+        return (canon.names.block.get(m.source, m.source), mapping,
+                tuple(sorted(canon.names.v(n) for n in m.negate)))
+
+    def blocks(self):
+        """Match blocks (and mirrors) by name, then renames by content; report blocks."""
+        a, b = self.a, self.b
+        old = [n for n in a.blocks if n not in b.blocks]
+        new = [n for n in b.blocks if n not in a.blocks]
+        for i, j in _pair_by(old, new, lambda n, s: self._block_sig(
+                a if s == "old" else b, self.ca if s == "old" else self.cb,
+                (a if s == "old" else b).blocks[n][0])):
+            self.names.block[old[i]] = new[j]
+        inv = {v: k for k, v in self.names.block.items()}
+        for n, (blk, i) in b.blocks.items():
+            o = inv.get(n, n)
+            if o not in a.blocks:
+                self.emit((i, -1), "block", n, None, _block_text(blk), "added")
+                continue
+            if o != n:
+                self.emit((i, -1), "block", n, o, n, "renamed")
+            ob = a.blocks[o][0]
+            if type(blk) is not type(ob):  # a block became a mirror or back
+                self.emit((i, -1), "block", n, _block_text(ob), _block_text(blk), "changed")
+            elif isinstance(blk, ir.Block):
+                self.bindings(ob, blk, (i, -1))
+        for n, (blk, i) in a.blocks.items():
+            if n not in b.blocks and n not in self.names.block:
+                self.emit((i, -1), "block", n, _block_text(blk), None, "removed", removed=True)
+
+    def bindings(self, old: ir.Block, new: ir.Block, pos):
+        """A block's inputs (by position), and its aliases renamed in place.
+
+        An alias is local, so renaming one changes no rule; it does rename the
+        coefficient parameters written with it (`rule.1.theta.x1`).
+        """
+        if tuple(self.names.v(p.target) for p in old.params) != tuple(
+                p.target for p in new.params):
+            self.emit(pos, "block", new.name, _bindings(old.params), _bindings(new.params),
+                      "changed")
+            return
+        for x, y in zip(old.params, new.params):
+            if x.alias != y.alias:
+                self.emit(pos, "block", f"{new.name}.{y.alias}", f"{new.name}.{x.alias}",
+                          f"{new.name}.{y.alias}", "renamed")
+
+    def mirrors(self):
+        """A mirror that kept its name but changed source, mapping or negated outputs."""
+        for n, (m, i) in self.b.blocks.items():
+            o = {v: k for k, v in self.names.block.items()}.get(n, n)
+            om = self.a.blocks.get(o, (None,))[0]
+            if isinstance(m, ir.Mirror) and isinstance(om, ir.Mirror) and o == n:
+                if self._mirror_key(self.a, self.ca, om) != self._mirror_key(self.b, self.cb, m):
+                    self.emit((i, -1), "block", n, _block_text(om), _block_text(m), "changed")
+
+    # ---------------------------------------------------------- rules
+    def rules(self):
+        """Pair rules, most certain first; report relabels, value and structure changes.
+
+        1. same label, same meaning; 2. same meaning (relabelled); 3. same label,
+        numbers differ; 4. numbers differ (relabelled); 5. same label, structure
+        differs; the rest are added or removed.
+        """
+        ra, rb = self.a.rules, self.b.rules
+        ka = [(self.ca.block_of(blk), self.ca.rule(r, blk)) for r, _, blk, _ in ra]
+        kb = [(self.cb.block_of(blk), self.cb.rule(r, blk)) for r, _, blk, _ in rb]
+        sa, sb = [_skeleton(k) for k in ka], [_skeleton(k) for k in kb]
+        keys = [  # most certain first
+            lambda k, lab, skel: (lab, k),
+            lambda k, lab, skel: k,
+            lambda k, lab, skel: (lab, skel),
+            lambda k, lab, skel: skel,
+            lambda k, lab, skel: lab,
+        ]
+        pair: Dict[int, int] = {}  # new index -> old index
+        for key in keys:
+            used = set(pair.values())
+            free_a = [i for i in range(len(ra)) if i not in used]
+            free_b = [j for j in range(len(rb)) if j not in pair]
+            for x, y in _pair_by(free_a, free_b, lambda i, side: key(
+                    *((ka[i], ra[i][1], sa[i]) if side == "old" else (kb[i], rb[i][1], sb[i])))):
+                pair[free_b[y]] = free_a[x]
+        for j, (r, lab, blk, pos) in enumerate(rb):
+            text = _rule_text(r, blk and blk.name)
+            if j not in pair:
+                self.emit(pos, "rule", lab, None, text, "added")
+                continue
+            i = pair[j]
+            ro, olab, oblk, _ = ra[i]
+            self.names.label[olab] = lab
+            if olab != lab:
+                self.emit(pos, "rule", lab, olab, lab, "renamed")
+            if ka[i] == kb[j]:
+                continue
+            if sa[i] != sb[j] or not self.parameters(pos, _nums(ka[i]), _nums(kb[j])):
+                self.emit(pos, "rule", lab, _rule_text(ro, oblk and oblk.name), text, "changed")
+        used = set(pair.values())
+        for i, (r, lab, blk, pos) in enumerate(ra):
+            if i not in used:
+                self.emit(pos, "rule", lab, _rule_text(r, blk and blk.name), None, "removed",
+                          removed=True)
+
+    # ---------------------------------------------------------- expect, tune
+    def _expect_key(self, e: ir.Expect, side: str):
+        c = self.ca if side == "old" else self.cb
+        given = tuple(sorted(((c.names.v(n), v) for n, v in e.inputs), key=lambda g: g[0]))
+        checks = []
+        for k in e.checks:
+            out = c.names.v(k.output)
+            label = None
+            if k.label is not None:
+                label = c.names.term.get((k.output, k.label), k.label)
+            checks.append((out, k.op, k.value, k.tol, label))
+        return given, tuple(sorted(checks, key=repr))
+
+    def _tune_key(self, t: ir.TuneLine, side: str):
+        if side == "new":
+            return t.patterns, t.fixed, t.bounds
+        return tuple(self._map_pattern(p) for p in t.patterns), t.fixed, t.bounds
+
+    def _map_pattern(self, pattern: str) -> str:
+        """An old tune pattern in the new names: owner, term, rule label, output, input."""
+        c = pattern.split(".")
+        n = self.names
+        if c[0] == "rule":
+            if len(c) > 1:
+                c[1] = n.label.get(c[1], c[1])
+            if len(c) > 2:
+                c[2] = n.v(c[2])
+            if len(c) > 3:
+                c[3] = n.v(c[3])
+        elif c:
+            owner = c[0]
+            c[0] = n.owner.get(owner, n.v(owner))
+            if len(c) > 1:
+                c[1] = n.term.get((owner, c[1]), c[1])
+        return ".".join(c)
+
+    def sequence(self, kind, old, new, key, text):
+        """Ordered lines (expect, tune): a difflib alignment of their meanings."""
+        ko = [key(x, "old") for x in old]
+        kn = [key(x, "new") for x in new]
+        def pos_b(j):  # an expect is a body item; a tune line sits in the tune item
+            item = new[j] if kind == "expect" else self.b.system.tune
+            return self._body_pos(self.b, item) + (j,)
+
+        def pos_a(i):
+            item = old[i] if kind == "expect" else self.a.system.tune
+            return self._body_pos(self.a, item) + (i,)
+
+        sm = difflib.SequenceMatcher(None, ko, kn, autojunk=False)
+        for op, i1, i2, j1, j2 in sm.get_opcodes():
+            if op == "equal":
+                continue
+            both = min(i2 - i1, j2 - j1) if op == "replace" else 0
+            for k in range(both):
+                self.emit(pos_b(j1 + k), kind, f"#{j1 + k + 1}", text(old[i1 + k]),
+                          text(new[j1 + k]), "changed")
+            for j in range(j1 + both, j2):
+                self.emit(pos_b(j), kind, f"#{j + 1}", None, text(new[j]), "added")
+            for i in range(i1 + both, i2):
+                self.emit(pos_a(i), kind, f"#{i + 1}", text(old[i]), None, "removed",
+                          removed=True)
+
+
+# ================================================================ files
+
+
+def diff_systems(a: ir.System, b: ir.System) -> List[Change]:
+    """The changes from system a to system b (reported under b's name)."""
+    return _SystemDiff(a, b).run()
+
+
+def diff_files(a: ir.File, b: ir.File) -> List[Change]:
+    """The changes in meaning from file a to file b, in a deterministic order."""
+    sa: Dict[str, ir.System] = {}
+    sb: Dict[str, ir.System] = {}
+    for d, f in ((sa, a), (sb, b)):
+        for s in f.systems:  # the first of a duplicated name (the checker rejects those)
+            d.setdefault(s.name, s)
+    old = [n for n in sa if n not in sb]
+    new = [n for n in sb if n not in sa]
+    renamed: Dict[str, str] = {}  # new name -> old: same meaning under another name
+    used = set()
+    for n in new:
+        for o in old:
+            if o not in used and not diff_systems(sa[o], sb[n]):
+                renamed[n] = o
+                used.add(o)
+                break
+    out: List[Change] = []
+    for n, s in sb.items():
+        if n in renamed:
+            out.append(Change(n, "system", n, renamed[n], n, "renamed"))
+        elif n in sa:
+            out += diff_systems(sa[n], s)
+        else:
+            out.append(Change(n, "system", n, None, _system_text(s), "added"))
+    for o in old:
+        if o not in used:
+            out.append(Change(o, "system", o, _system_text(sa[o]), None, "removed"))
+    return out
+
+
+def _line(c: Change) -> List[str]:
+    """One change as indented text lines."""
+    head = f"{c.action} {c.kind} {c.what}"
+    if c.action == "renamed":
+        return [f"  renamed {c.kind} {c.old} -> {c.new}"]
+    if c.action == "added":
+        return [f"  {head}: {c.new}"]
+    if c.action == "removed":
+        return [f"  {head}: {c.old}"]
+    if c.kind == "rule" or len(c.old or "") + len(c.new or "") > 60:
+        return [f"  {head}:", f"      - {c.old}", f"      + {c.new}"]
+    return [f"  {head}: {c.old} -> {c.new}"]
+
+
+def render_changes(changes: Iterable[Change]) -> str:
+    """The changes grouped per system (in order of first appearance)."""
+    groups: Dict[str, List[Change]] = {}
+    for c in changes:
+        groups.setdefault(c.system, []).append(c)
+    lines = []
+    for name, cs in groups.items():
+        lines.append(f"system {_name(name)}:")
+        for c in cs:
+            lines += _line(c)
+    return "\n".join(lines) if lines else "(no semantic change)"
+
+
+def render(changes: Sequence[Change], a_path: str, b_path: str) -> str:
+    """Human text: the two paths, then the changes grouped per system."""
+    return f"--- {a_path}\n+++ {b_path}\n{render_changes(changes)}\n"
+
+
+def _load(path: str, label: str) -> ir.File:
+    """Parse a file (raises FzError); errors name it by `label`."""
+    from .parse import decode, parse
+    if path == "/dev/null":
+        return ir.File(())
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise FzError(Diagnostic(f"cannot read: {e.strerror or e}", path=label))
+    return parse(decode(data, label), label)
+
+
+def main_diff(a_path: str, b_path: str) -> Tuple[str, int]:
+    """For `fzc diff A B`: (text, exit code 0 same meaning / 1 differs / 2 error)."""
+    try:
+        fa, fb = _load(a_path, a_path), _load(b_path, b_path)
+    except FzError as e:
+        return e.render() + "\n", 2
+    changes = diff_files(fa, fb)
+    return render(changes, a_path, b_path), 1 if changes else 0
+
+
+def _text_diff(old_file: str, new_file: str, a: str, b: str) -> str:
+    """The hunks of a plain unified diff: the fallback when a side does not parse."""
+    def lines(p):
+        if p == "/dev/null":
+            return []
+        try:
+            with open(p, "rb") as f:
+                return f.read().decode("utf-8", "replace").splitlines(keepends=True)
+        except OSError:
+            return []
+    out = list(difflib.unified_diff(lines(old_file), lines(new_file), a, b))[2:]  # no ---/+++
+    return "".join(x if x.endswith("\n") else x + "\n" for x in out)
+
+
+def git_driver(argv: List[str]) -> str:
+    """Git's external diff: `path old-file old-hex old-mode new-file new-hex new-mode`.
+
+    Git adds `new-path rename-info` for a rename and passes only `path` for an
+    unmerged file. A missing side is /dev/null (all added or all removed). A
+    side that does not parse is named with its first error and the text diff
+    follows. Never raises: git stops on a failing diff command.
+    """
+    try:
+        if len(argv) < 7:
+            path = argv[0] if argv else "?"
+            return f"diff --fz a/{path} b/{path}\n* Unmerged path {path}\n"
+        path, old_file, new_file = argv[0], argv[1], argv[4]
+        new_path = argv[7] if len(argv) >= 9 else path
+        a = "/dev/null" if old_file == "/dev/null" else f"a/{path}"
+        b = "/dev/null" if new_file == "/dev/null" else f"b/{new_path}"
+        head = f"diff --fz a/{path} b/{new_path}\n--- {a}\n+++ {b}\n"
+        files, errors = [], []
+        for f, label in ((old_file, a), (new_file, b)):
+            try:
+                files.append(_load(f, label))
+            except FzError as e:
+                first = e.render().splitlines()[0] if e.render() else "error"
+                if first.startswith(label + ":"):
+                    first = first[len(label) + 1:].lstrip()
+                errors.append(f"{label}: cannot parse: {first}")
+        if errors:
+            return head + "\n".join(errors) + "\n" + _text_diff(old_file, new_file, a, b)
+        return head + render_changes(diff_files(*files)) + "\n"
+    except Exception as e:  # a bug here must not stop `git diff`
+        return f"diff --fz: internal error: {type(e).__name__}: {e}\n"
+
+
+if __name__ == "__main__":
+    sys.stdout.write(git_driver(sys.argv[1:]))
+    sys.exit(0)

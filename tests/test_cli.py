@@ -1,0 +1,166 @@
+"""The command line: exit codes, messages, files left intact on error."""
+
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import fzc
+from fzc.cli import main
+
+from conftest import RULES
+
+GOOD = """\
+system s: tsk 0
+  input a in [0, 10]
+    lo = gauss(0, 4)
+    hi = gauss(10, 4)
+  output y in [0, 1]
+  rule 1: if a is lo then y = 0
+  rule 2: if a is hi then y = 1
+  expect a = 0 -> y ~ 0.00192673 +- 1e-8
+  expect a = 5 -> y ~ 0.5
+"""
+
+
+def run(*args, input=None):
+    r = CliRunner().invoke(main, list(args), input=input, catch_exceptions=False)
+    assert "Traceback" not in r.output
+    return r
+
+
+@pytest.fixture
+def good(tmp_path):
+    p = tmp_path / "good.fz"
+    p.write_text(GOOD)
+    return p
+
+
+def test_compile_prints_the_papers_parameter_counts():
+    r = run("compile", str(RULES / "flc2.fz"))
+    assert r.exit_code == 0, r.output
+    assert "120 tunable parameters" in r.output
+    r = run("compile", str(RULES / "flc1_avoid.fz"))
+    assert r.exit_code == 0, r.output
+    assert "100 tunable parameters" in r.output
+    assert "15 rules" in r.output
+
+
+def test_check_many_files_reports_each_and_exits_1(tmp_path, good):
+    bad = tmp_path / "bad.fz"
+    bad.write_text(GOOD.replace("a is hi", "b is hi"))
+    r = run("check", str(good), str(bad))
+    assert r.exit_code == 1
+    assert f"{bad}:7:14: error:" in r.output
+    assert f"{good}: ok" in r.output
+
+
+def test_check_rule_folder_is_clean():
+    r = run("check", str(RULES))
+    assert r.exit_code == 0, r.output
+
+
+@pytest.mark.parametrize("data", [b"\x00\x01\x02\xff\xfe", b"\xff\xfesystem", b"system s: tsk 0\n\x00",
+                                  b"", b"\n\n", "system é: tsk 0\n".encode()])
+def test_binary_garbage_is_an_error_not_a_crash(tmp_path, data):
+    p = tmp_path / "junk.fz"
+    p.write_bytes(data)
+    r = run("check", str(p))
+    assert r.exit_code in (0, 1)
+    if r.exit_code:
+        assert f"{p}:" in r.output and "error:" in r.output
+
+
+def test_missing_file_is_a_clear_error(tmp_path):
+    r = run("check", str(tmp_path / "nope.fz"))
+    assert r.exit_code == 1 and "cannot read" in r.output
+
+
+def test_fmt_check_and_rewrite(tmp_path, good):
+    messy = tmp_path / "messy.fz"
+    messy.write_text(GOOD.replace("  input a in [0, 10]", "  input   a in [0,10]   # the input"))
+    r = run("fmt", "--check", str(good))
+    assert r.exit_code == 0, r.output
+    before = messy.read_text()
+    r = run("fmt", "--check", str(messy))
+    assert r.exit_code == 1 and messy.read_text() == before
+    r = run("fmt", str(messy))
+    assert r.exit_code == 0
+    assert "  input a in [0, 10]  # the input" in messy.read_text()
+    assert run("fmt", "--check", str(messy)).exit_code == 0
+
+
+def test_fmt_leaves_a_broken_file_alone(tmp_path):
+    p = tmp_path / "broken.fz"
+    p.write_text("system s: tsk 0\n  input a in [0, \n")
+    r = run("fmt", str(p))
+    assert r.exit_code == 1 and "error:" in r.output
+    assert p.read_text() == "system s: tsk 0\n  input a in [0, \n"
+
+
+def test_rule_files_are_formatted():
+    assert run("fmt", "--check", str(RULES)).exit_code == 0
+
+
+def test_diff_exit_codes(tmp_path, good):
+    same = tmp_path / "same.fz"
+    same.write_text("# reformatted\n" + GOOD.replace("gauss(0, 4)", "gauss(0.0,  4e0)"))
+    other = tmp_path / "other.fz"
+    other.write_text(GOOD.replace("then y = 1", "then y = 0.75"))
+    assert run("diff", str(good), str(same)).exit_code == 0
+    r = run("diff", str(good), str(other))
+    assert r.exit_code == 1
+    assert "rule.2.y" in r.output and "1 -> 0.75" in r.output
+    assert run("diff", str(good), str(tmp_path / "missing.fz")).exit_code == 2
+
+
+def test_eval_reads_csv_by_header_and_matches_the_kernel(good):
+    r = run("eval", str(good), input="a,extra\n0,1\n5,2\n10,3\n")
+    assert r.exit_code == 0, r.output
+    lines = r.output.strip().splitlines()
+    assert lines[0] == "y"
+    got = np.array([float(x) for x in lines[1:]])
+    k = fzc.load(good).compile()
+    assert np.allclose(got, k.batch(np.array([[0.0], [5.0], [10.0]]))[:, 0], rtol=1e-12)
+
+
+def test_eval_errors_name_the_csv_line(good):
+    r = run("eval", str(good), input="b\n1\n")
+    assert r.exit_code == 1 and "<stdin>:1: error:" in r.output
+    r = run("eval", str(good), input="a\n1\nx\n")
+    assert r.exit_code == 1 and "<stdin>:3: error:" in r.output
+
+
+def test_eval_prints_class_labels():
+    cols = ["theta_tgt"] + [f"L{i}" for i in range(1, 8)] + ["d_tgt"]
+    csv = ",".join(cols) + "\n" + ",".join(["0"] + ["10"] * 7 + ["300"]) + "\n" \
+        + ",".join(["0"] + ["80"] * 7 + ["300"]) + "\n"
+    r = run("eval", str(RULES / "flc1_select.fz"), input=csv)
+    assert r.exit_code == 0, r.output
+    assert r.output.splitlines() == ["behaviour", "avoid", "seek"]
+
+
+def test_test_runs_expect_lines(tmp_path, good):
+    r = run("test", str(good))
+    assert r.exit_code == 0, r.output
+    assert "2 passed, 0 failed" in r.output
+    bad = tmp_path / "bad.fz"
+    bad.write_text(GOOD.replace("y ~ 0.5", "y ~ 0.7 +- 0.01"))
+    r = run("test", str(bad))
+    assert r.exit_code == 1
+    assert f"{bad}:9:" in r.output and "expect failed" in r.output
+
+
+def test_rule_files_pass_their_expectations():
+    r = run("test", str(RULES))
+    assert r.exit_code == 0, r.output
+
+
+def test_console_script_runs():
+    exe = shutil.which("fzc")
+    cmd = [exe] if exe else [sys.executable, "-m", "fzc"]
+    out = subprocess.run(cmd + ["--version"], capture_output=True, text=True)
+    assert out.returncode == 0 and fzc.__version__ in out.stdout
