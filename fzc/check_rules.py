@@ -574,7 +574,12 @@ def warn_unused(ctx: Ctx, scope: Scope) -> None:
         return
     used_domains = {d.domain for d in system.body
                     if isinstance(d, (ir.Input, ir.Let)) and d.domain is not None}
+    # a `linear` output term that a rule uses reads every (real) input
+    linear_used = any(t.kind == "linear" and (id(o), t.name) in scope.used_terms
+                      for o in system.outputs for t in o.terms)
     for name, s in scope.syms.items():
+        if s.kind == "input" and linear_used:
+            continue
         if s.kind in ("input", "derived", "condition") and name not in scope.used_names:
             what = {"input": "input", "derived": "derived input", "condition": "condition"}
             ctx.warn(f"{what[s.kind]} '{name}' is never used", s.span)

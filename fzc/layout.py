@@ -29,6 +29,12 @@ CONT_AFTER = {
 }
 
 
+def _at_line_start(kind: str, value: str, nl: Token) -> Token:
+    """An indentation token placed where the new line's first token starts."""
+    return Token(kind, value, start_pos=nl.end_pos, line=nl.end_line, column=nl.end_column,
+                 end_line=nl.end_line, end_column=nl.end_column, end_pos=nl.end_pos)
+
+
 def _width(indent: str) -> int:
     return len(indent.expandtabs(8))
 

@@ -207,3 +207,12 @@ def test_checker_never_raises_on_random_ir(f):
     """IR the grammar can express, without spans or text: the checker still only reports."""
     for d in check(f, "", "x.fz"):
         assert d.severity in ("error", "warning")
+
+
+def test_inputs_read_by_a_linear_output_term_are_used():
+    text = ("system s: tsk 1\n  input a in [0, 1]\n    lo = gauss(0, 1)\n  input b in [0, 1]\n"
+            "  output y in [0, 1]\n    l = linear(1, 2, 3)\n  rule 1: if a is lo then y is l\n")
+    _, warnings = load_checked(text, "f.fz")
+    assert warnings == []
+    _, warnings = load_checked(text.replace("then y is l", "then y = 1"), "f.fz")
+    assert any("input 'b' is never used" in w.message for w in warnings)
