@@ -215,7 +215,7 @@ def diff(args, git_mode):
 
 
 def _fmt_out(value: float, classes) -> str:
-    from .splice import format_number
+    from .numbers import format_number
 
     if classes and not math.isnan(value) and float(value).is_integer() and 0 <= value < len(classes):
         return classes[int(value)]

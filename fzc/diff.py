@@ -31,11 +31,12 @@ from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 from . import ir
 from .errors import Diagnostic, FzError
 from .params import rule_labels, slots
+from .format import format_check
 from .format import format_consequent as _consequent
 from .format import format_expr as _expr
 from .format import format_name as _name
 from .format import format_string as _quote
-from .splice import format_number
+from .numbers import format_number
 
 
 @dataclass(frozen=True)
@@ -128,18 +129,9 @@ def _block_text(b) -> str:
     return f"block {_name(b.name)}{_bindings(b.params)} ({n} rule{'s' * (n != 1)})"
 
 
-def _check_text(c: ir.Check) -> str:
-    if c.op == "is":
-        return f"{_name(c.output)} is {_name(c.label)}"
-    if c.op == "in":
-        return f"{_name(c.output)} in [{_num(c.value)}, {_num(c.tol)}]"
-    tol = f" +- {_num(c.tol)}" if c.tol is not None else ""
-    return f"{_name(c.output)} ~ {_num(c.value)}{tol}"
-
-
 def _expect_text(e: ir.Expect) -> str:
     given = ", ".join(f"{_name(n)} = {_num(v)}" for n, v in e.inputs)
-    return f"{given} -> {', '.join(_check_text(c) for c in e.checks)}"
+    return f"{given} -> {', '.join(format_check(c) for c in e.checks)}"
 
 
 def _tune_text(t: ir.TuneLine) -> str:

@@ -10,7 +10,8 @@ import numpy as np
 
 from . import ir
 from .errors import Diagnostic, SourceMap
-from .splice import format_number
+from .format import format_check
+from .numbers import format_number
 
 
 @dataclass(frozen=True)
@@ -19,15 +20,6 @@ class Result:
     where: str
     text: str
     diagnostic: Optional[Diagnostic] = None
-
-
-def _check_text(c: ir.Check) -> str:
-    if c.op == "is":
-        return f"{c.output} is {c.label}"
-    if c.op == "in":
-        return f"{c.output} in [{format_number(c.value.value)}, {format_number(c.tol.value)}]"
-    tol = f" +- {format_number(c.tol.value)}" if c.tol is not None else ""
-    return f"{c.output} ~ {format_number(c.value.value)}{tol}"
 
 
 def check_passes(c: ir.Check, y: float, classes) -> bool:
@@ -60,7 +52,7 @@ def run_expects(module) -> Iterator[Result]:
                 val = float(y[k.outputs.index(c.output)])
                 classes = list(outputs[c.output].classes)
                 where = f"{module.path}:{c.span.line}:{c.span.col}" if c.span else module.path
-                text = _check_text(c)
+                text = format_check(c)
                 if check_passes(c, val, classes):
                     yield Result(True, where, text)
                 else:

@@ -64,6 +64,7 @@ from bisect import bisect_right
 from typing import List, Optional, Sequence
 
 from . import ir
+from .numbers import format_number
 from .layout import _CONT_NEXT
 from .parse import Comment, grammar_text, parse_with_comments
 
@@ -78,24 +79,6 @@ _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
 # ---------------------------------------------------------------- pieces
-
-
-def format_number(x) -> str:
-    """The shortest text that reads back as the same float (`repr`-based)."""
-    if isinstance(x, ir.Num):
-        x = x.value
-    x = float(x)
-    if math.isnan(x):
-        return "nan"
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    r = repr(x)
-    if "e" in r:
-        mant, exp = r.split("e")
-        if mant.endswith(".0"):
-            mant = mant[:-2]
-        return f"{mant}e{int(exp)}"
-    return r[:-2] if r.endswith(".0") else r
 
 
 def format_name(name: str) -> str:
@@ -249,7 +232,8 @@ def _bindings(bs) -> str:
     return "(" + ", ".join(f"{format_name(b.alias)} = {format_name(b.target)}" for b in bs) + ")"
 
 
-def _check(c: ir.Check) -> str:
+def format_check(c: ir.Check) -> str:
+    """One check of an expect line: `y ~ 0.5 +- 0.01`, `y in [0, 1]`, `c is seek`."""
     out = format_name(c.output)
     if c.op == "~":
         tol = f" +- {format_number(c.tol)}" if c.tol is not None else ""
@@ -261,7 +245,7 @@ def _check(c: ir.Check) -> str:
 
 def _expect(e: ir.Expect) -> str:
     given = ", ".join(f"{format_name(n)} = {format_number(v)}" for n, v in e.inputs)
-    return f"expect {given} -> " + ", ".join(_check(c) for c in e.checks)
+    return f"expect {given} -> " + ", ".join(format_check(c) for c in e.checks)
 
 
 def _bound(b: ir.Bound) -> str:

@@ -14,25 +14,7 @@ from typing import Iterable, Tuple
 
 from . import ir
 from .errors import FzError
-
-
-def format_number(x: float) -> str:
-    """Shortest text that reads back to exactly x: 60.0 -> '60', 0.1 -> '0.1'."""
-    x = float(x)
-    if math.isnan(x):
-        return "nan"
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    r = repr(x)
-    if r.endswith(".0"):
-        r = r[:-2]
-    if "e" in r:
-        mant, exp = r.split("e")
-        if mant.endswith(".0"):
-            mant = mant[:-2]
-        sign = "-" if exp.startswith("-") else ""
-        r = f"{mant}e{sign}{exp.lstrip('+-').lstrip('0') or '0'}"
-    return r
+from .numbers import format_number  # noqa: F401  (re-exported)
 
 
 _LEAD = re.compile(r"([+-])(\s*)")
