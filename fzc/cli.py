@@ -11,7 +11,7 @@ import os
 import sys
 import tempfile
 from pathlib import Path
-from typing import List, Optional
+from typing import List
 
 import click
 
@@ -190,7 +190,7 @@ def diff(args, git_mode):
     `*.fz diff=fz` in .gitattributes.
     """
     try:
-        from .diff import git_driver, main_diff
+        from .diff_output import git_driver, main_diff
 
         if git_mode:
             click.echo(git_driver(list(args)), nl=False)

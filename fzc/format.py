@@ -58,7 +58,6 @@ the last statement stay at the end of the file.
 
 from __future__ import annotations
 
-import math
 import re
 from bisect import bisect_right
 from typing import List, Optional, Sequence

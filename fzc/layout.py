@@ -66,7 +66,6 @@ class Layout:
         stack = [0]
         depth = 0
         prev = None  # last significant token emitted
-        last_nl = None
         for tok in stream:
             if tok.type == "_NL":
                 if depth > 0 or prev is None:
@@ -79,7 +78,6 @@ class Layout:
                 if prev.type in self.cont_after or _CONT_NEXT.match(text, e):
                     continue  # continuation line
                 yield tok
-                last_nl = tok
                 indent = tok.value.rsplit("\n", 1)[-1]
                 w = _width(indent)
                 if w > stack[-1]:

@@ -7,7 +7,7 @@ from typing import Iterator, List, Mapping, Optional
 
 from . import ir
 from .errors import Diagnostic, FzError, SourceMap, did_you_mean
-from .params import Param, ParamTable, resolve
+from .params import Param, ParamTable
 from .parse import decode, parse
 from .splice import splice
 

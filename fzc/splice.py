@@ -51,7 +51,7 @@ def splice(text: str, changes: Iterable[Tuple[ir.Num, float]]) -> str:
         if _same(num.value, float(value)):
             continue
         if num.span is None:
-            raise FzError(f"cannot write back a number that has no place in the source")
+            raise FzError("cannot write back a number that has no place in the source")
         edits.append((num.span.start, num.span.end, number_text(num, float(value))))
     edits.sort()
     out, pos = [], 0

@@ -9,7 +9,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from fzc import ir
-from fzc.diff import Change, diff_files, git_driver, main_diff, render
+from fzc.diff import Change, diff_files
+from fzc.diff_output import git_driver, main_diff, render
 from fzc.params import apply, slots
 from fzc.parse import parse
 from fzc.splice import format_number
@@ -564,7 +565,7 @@ def test_real_git_diff_uses_the_driver(tmp_path):
                               check=True).stdout
 
     git("init", "-q")
-    git("config", "diff.fz.command", f"{shlex.quote(sys.executable)} -m fzc.diff")
+    git("config", "diff.fz.command", f"{shlex.quote(sys.executable)} -m fzc diff --git")
     (repo / ".gitattributes").write_text("*.fz diff=fz\n")
     (repo / "flc.fz").write_text(BASE)
     git("add", ".")

@@ -19,7 +19,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fzc import ir
-from fzc.errors import FzError
 from fzc.format import (KEYWORDS, format_expr, format_file, format_linear, format_name,
                         format_number, format_string, format_text)
 from fzc.parse import parse, parse_with_comments

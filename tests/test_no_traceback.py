@@ -6,10 +6,8 @@ edits (delete, insert, replace, truncate) of valid files.
 
 from __future__ import annotations
 
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from lark.exceptions import VisitError
 
 from fzc.check import check
 from fzc.errors import FzError

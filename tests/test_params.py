@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fzc import ir
+
 from fzc.errors import FzError, SourceMap
 from fzc.params import ParamTable, apply, pattern_regex, resolve, slots
 from fzc.parse import parse

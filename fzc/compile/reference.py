@@ -28,7 +28,6 @@ from typing import Mapping
 import numpy as np
 
 from .. import ir, terms
-from ..errors import FzError
 from .ref_ops import AND_NORMS, DEFUZZIFIERS, FUNCTIONS, HEDGES, OR_NORMS, apply_hedges, fold
 from .ref_rules import ExpandedRule, expand_rules
 from .ref_tables import Tables, err
