@@ -4,109 +4,44 @@ and exits non-zero; no input produces a Python traceback."""
 from __future__ import annotations
 
 import csv
-import functools
 import io
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
-from typing import List
 
 import click
 
 from . import __version__
+from .cliutil import echo_diags as _echo_diags
+from .cliutil import expand_paths, guarded, write_atomic
+from .cliutil import read_text as _read_text
 from .errors import Diagnostic, FzError
 
 
-def _echo_diags(diags, err=True):
-    for d in diags:
-        click.echo(d.render() if isinstance(d, Diagnostic) else str(d), err=err)
+class _LazyGroup(click.Group):
+    """Commands of the later pipeline stages (sim, plot, import, export) are
+    imported only when used, so `fzc check` does not pay for numba and matplotlib."""
+
+    lazy = {
+        "sim": "fzc.sim.cli:sim",
+        "plot": "fzc.sim.cli:plot",
+        "import": "fzc.interop.cli:import_cmd",
+        "export": "fzc.interop.cli:export_cmd",
+    }
+
+    def list_commands(self, ctx):
+        return sorted(set(super().list_commands(ctx)) | set(self.lazy))
+
+    def get_command(self, ctx, name):
+        if name in self.lazy and name not in self.commands:
+            import importlib
+
+            mod, attr = self.lazy[name].split(":")
+            self.add_command(getattr(importlib.import_module(mod), attr), name)
+        return super().get_command(ctx, name)
 
 
-def guarded(code_on_error: int = 1):
-    """Turn FzError into its message and exit code; anything else into one line."""
-
-    def deco(f):
-        @functools.wraps(f)
-        def wrapper(*a, **kw):
-            try:
-                return f(*a, **kw)
-            except FzError as e:
-                _echo_diags(e.diagnostics)
-                sys.exit(code_on_error)
-            except click.exceptions.Exit:
-                raise
-            except (click.ClickException, click.Abort):
-                raise
-            except KeyboardInterrupt:
-                click.echo("fzc: interrupted", err=True)
-                sys.exit(130)
-            except SystemExit:
-                raise
-            except RecursionError:
-                click.echo("fzc: error: input nests too deeply", err=True)
-                sys.exit(code_on_error)
-            except Exception as e:  # a bug of ours: say so in one line, no traceback
-                click.echo(f"fzc: internal error: {type(e).__name__}: {e}", err=True)
-                if os.environ.get("FZC_DEBUG"):
-                    raise
-                sys.exit(3)
-
-        return wrapper
-
-    return deco
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write via a temporary file in the same folder and rename over the target."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        try:
-            os.chmod(tmp, os.stat(path).st_mode & 0o7777)
-        except OSError:
-            pass
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
-def _read_text(path: str) -> str:
-    from .parse import decode
-
-    try:
-        data = Path(path).read_bytes()
-    except IsADirectoryError:
-        raise FzError(Diagnostic("is a directory, not a .fz file", path))
-    except OSError as e:
-        raise FzError(Diagnostic(f"cannot read: {e.strerror or e}", path))
-    return decode(data, path)
-
-
-def expand_paths(paths) -> List[str]:
-    """Files as given; a folder stands for the .fz files under it (sorted)."""
-    out: List[str] = []
-    for p in paths:
-        if p != "-" and Path(p).is_dir():
-            found = sorted(str(x) for x in Path(p).rglob("*.fz"))
-            if not found:
-                raise FzError(Diagnostic("no .fz files in this folder", p))
-            out += found
-        else:
-            out.append(p)
-    return out
-
-
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="fzc")
 def main():
     """fzc: fuzzy rule files (.fz) checked, formatted, compared, evaluated and compiled."""
@@ -312,14 +247,44 @@ def test_(files, verbose):
 @main.command(name="compile")
 @click.argument("files", nargs=-1, required=True, type=click.Path())
 @click.option("-s", "--system", "system_name", help="Only this system (of a single FILE).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False),
+              help="Write a standalone kernel module (needs only numpy and numba) with the "
+                   "current parameter values as defaults.")
+@click.option("--emit-source", is_flag=True, help="Print the generated kernel source.")
+@click.option("--dtype", type=click.Choice(["float64", "float32"]), default="float64",
+              show_default=True, help="Float type of the kernels.")
 @guarded(1)
-def compile_(files, system_name):
-    """Check FILES, compile their systems and print a summary of each."""
+def compile_(files, system_name, output, emit_source, dtype):
+    """Check FILES, compile their systems and print a summary of each.
+
+    With -o or --emit-source: one FILE and one system (--system when FILE has
+    several); the summary then goes to stderr.
+    """
     from .module import load
     from .summary import summarize
 
     if system_name and len(files) > 1:
         raise FzError("--system needs a single FILE")
+    if output or emit_source:
+        from .compile import kernel_source
+        from .compile.export import export_source
+
+        paths = expand_paths(files)
+        if len(paths) != 1:
+            raise FzError(f"-o and --emit-source take one FILE, not {len(paths)}")
+        m = load(paths[0])
+        _echo_diags(m.warnings)
+        s = m.system(system_name)
+        if emit_source:
+            click.echo(kernel_source(s, dtype), nl=False)
+        if output:
+            try:
+                write_atomic(Path(output), export_source(m, s, dtype))
+            except OSError as e:
+                raise FzError(Diagnostic(f"cannot write: {e.strerror or e}", output))
+        click.echo(f"{paths[0]}: {summarize(m, s)}" + (f" -> {output}" if output else ""),
+                   err=True)
+        return
     bad = 0
     for f in expand_paths(files):
         try:
@@ -327,12 +292,13 @@ def compile_(files, system_name):
             _echo_diags(m.warnings)
             systems = [m.system(system_name)] if system_name else list(m.systems)
             for s in systems:
-                m.compile(s.name)
+                m.compile(s.name, dtype=dtype).warm()
                 click.echo(f"{f}: {summarize(m, s)}")
         except FzError as e:
             _echo_diags(e.diagnostics)
             bad += 1
     sys.exit(1 if bad else 0)
+
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -38,13 +38,28 @@ def grammar_text() -> str:
         return here.read_text(encoding="utf-8")
 
 
+def _lark_cache():
+    """Where lark keeps its analysed grammar (x4 faster start); False when unwritable."""
+    import hashlib
+    import os
+
+    key = hashlib.sha256(grammar_text().encode()).hexdigest()[:16]
+    # the user's own cache (never a shared temp folder: lark's cache is a pickle)
+    base = os.environ.get("FZC_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache", "fzc")
+    try:
+        os.makedirs(base, exist_ok=True)
+    except OSError:
+        return False
+    return os.path.join(base, f"lark-{key}.cache")
+
+
 @lru_cache(maxsize=1)
 def _parser() -> Tuple[Lark, Layout, dict]:
     layout = Layout()
     comments: list = []
     lark = Lark(grammar_text(), parser="lalr", lexer="contextual", postlex=layout,
                 propagate_positions=True, maybe_placeholders=True,
-                lexer_callbacks={"COMMENT": lambda t: comments.append(t)})
+                lexer_callbacks={"COMMENT": lambda t: comments.append(t)}, cache=_lark_cache())
     by_value = {}
     for t in lark.terminals:
         pat = t.pattern

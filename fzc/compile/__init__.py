@@ -1,6 +1,8 @@
-"""From IR to kernels. Until the numba code generator lands, kernels run on
-the reference evaluator (fzc/compile/reference.py), which stays afterwards as
-the oracle the compiled kernels are tested against."""
+"""From IR to kernels: lower (lower.py) -> generate source (codegen.py) -> cached
+numba module (kernel.py). `module.compile(system)` returns a compiled
+`Kernel`; `backend="reference"` gives one that runs on the reference evaluator
+(fzc/compile/reference.py), the oracle the compiled kernels are tested against.
+"""
 
 from __future__ import annotations
 
@@ -35,5 +37,37 @@ class ReferenceKernel:
         return self._ref.batch(X)
 
 
-def kernel_for(module, system, **options):
-    return ReferenceKernel(system)
+def _dtype_name(dtype) -> str:
+    try:
+        name = np.dtype(dtype).name
+    except TypeError:
+        name = str(dtype)
+    if name not in ("float64", "float32"):
+        raise FzError(f"dtype is float64 or float32, not {dtype!r}")
+    return name
+
+
+def kernel_source(system, dtype="float64") -> str:
+    """The generated module text for `system` (structure only: no parameter values)."""
+    from .codegen import generate
+    from .lower import lower
+
+    return generate(lower(system), _dtype_name(dtype))
+
+
+def compile_system(system, param_names, theta, dtype="float64"):
+    """A compiled Kernel of `system` with parameter vector theta (names in order)."""
+    from .kernel import Kernel, load_source
+
+    text = kernel_source(system, dtype)
+    return Kernel(load_source(text), system.name, param_names, theta, text, _dtype_name(dtype))
+
+
+def kernel_for(module, system, backend: str = "numba", dtype="float64"):
+    """module.compile's worker: the numba kernel, or the reference-backed one."""
+    if backend == "reference":
+        return ReferenceKernel(system)
+    if backend != "numba":
+        raise FzError(f"backend is 'numba' or 'reference', not {backend!r}")
+    params = list(module.parameters(system.name))
+    return compile_system(system, [p.name for p in params], [p.value for p in params], dtype)

@@ -1,0 +1,105 @@
+"""What every command shares: printing diagnostics, turning errors into exit
+codes without tracebacks, reading inputs, and writing files atomically."""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import List, Union
+
+import click
+
+from .errors import Diagnostic, FzError
+
+
+def echo_diags(diags, err=True):
+    for d in diags:
+        click.echo(d.render() if isinstance(d, Diagnostic) else str(d), err=err)
+
+
+def guarded(code_on_error: int = 1):
+    """Turn FzError into its message and exit code; anything else into one line."""
+
+    def deco(f):
+        @functools.wraps(f)
+        def wrapper(*a, **kw):
+            try:
+                return f(*a, **kw)
+            except FzError as e:
+                echo_diags(e.diagnostics)
+                sys.exit(code_on_error)
+            except click.exceptions.Exit:
+                raise
+            except (click.ClickException, click.Abort):
+                raise
+            except KeyboardInterrupt:
+                click.echo("fzc: interrupted", err=True)
+                sys.exit(130)
+            except SystemExit:
+                raise
+            except RecursionError:
+                click.echo("fzc: error: input nests too deeply", err=True)
+                sys.exit(code_on_error)
+            except Exception as e:  # a bug of ours: say so in one line, no traceback
+                click.echo(f"fzc: internal error: {type(e).__name__}: {e}", err=True)
+                if os.environ.get("FZC_DEBUG"):
+                    raise
+                sys.exit(3)
+
+        return wrapper
+
+    return deco
+
+
+def write_atomic(path: Path, data: Union[str, bytes]) -> None:
+    """Write via a temporary file in the same folder and rename over the target:
+    readers never see half a file, and an error leaves the old file as it was."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
+    try:
+        mode = {"mode": "wb"} if isinstance(data, bytes) else {
+            "mode": "w", "encoding": "utf-8", "newline": ""}
+        with os.fdopen(fd, **mode) as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        try:
+            os.chmod(tmp, os.stat(path).st_mode & 0o7777)
+        except OSError:
+            pass
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def read_text(path: str) -> str:
+    from .parse import decode
+
+    try:
+        data = Path(path).read_bytes()
+    except IsADirectoryError:
+        raise FzError(Diagnostic("is a directory, not a .fz file", path))
+    except OSError as e:
+        raise FzError(Diagnostic(f"cannot read: {e.strerror or e}", path))
+    return decode(data, path)
+
+
+def expand_paths(paths) -> List[str]:
+    """Files as given; a folder stands for the .fz files under it (sorted)."""
+    out: List[str] = []
+    for p in paths:
+        if p != "-" and Path(p).is_dir():
+            found = sorted(str(x) for x in Path(p).rglob("*.fz"))
+            if not found:
+                raise FzError(Diagnostic("no .fz files in this folder", p))
+            out += found
+        else:
+            out.append(p)
+    return out

@@ -1,0 +1,539 @@
+"""Code generation: a Lowered system to the deterministic source of one numba module.
+
+The kernel works on chunks of CH samples in structure-of-arrays form, in a
+workspace W of rows of CH values (docs/performance-notes.md: a polynomial exp
+that vectorises, and SoA, are what make a fuzzy kernel fast):
+
+  loop A   inputs (clipped where asked) and derived inputs, one row each;
+  loop A2  memberships that need a loop of their own (discrete);
+  loop B   the argument of every exp the chunk needs: one per exponential
+           membership, or one per rule part that is a product (min, max) of
+           Gaussian-like memberships, fused: exp(-(q1 + q2 + ...));
+  loop C   one vectorised polynomial exp over all those rows (the only copy
+           of the exp in the kernel, which keeps compile time down);
+  loop D   everything else, straight-line per sample: memberships, hedges,
+           named conditions, rule strengths, TSK sums and classification;
+  then     Mamdani outputs, one sample at a time over the output grid, in a
+           function of its own.
+
+Parameters are read from the `theta` array (and `aux`, the per-theta values
+that `prep` derives: reciprocal widths, sorted discrete points, Mamdani grids),
+never written into the source: changing a value never recompiles. Source
+lines carry `# fz:LINE` marks back to the rule file.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Dict, List, Sequence, Tuple
+
+from . import lower as L
+from . import templates as T
+from .scaffold import DRIVERS, HEADER, float_text, prelude_import, prelude_text, table_loop
+from .templates import Body
+
+CH = 256  # samples per chunk: a row is 2 KiB in float64, a chunk's rows stay in L1/L2
+_DEFUZZ_MODE = {"mean_of_maximum": 0, "smallest_of_maximum": 1, "largest_of_maximum": 2}
+
+
+class Generator:
+    """Builds the module text for one lowered system and one float type."""
+
+    def __init__(self, low: L.Lowered, dtype: str = "float64"):
+        if dtype not in ("float64", "float32"):
+            raise ValueError(f"dtype is float64 or float32, not {dtype!r}")
+        self.low = low
+        self.f32 = dtype == "float32"
+        self.dtype = dtype
+        self.consts: Dict[float, str] = {}
+        self.counter = [0]
+        self.n_rows = len(low.vars)
+        self.exp_rows: List[int] = []
+        self.zero_rows: List[int] = []  # exp rows that q tables accumulate into
+        self.q_square: List[Tuple[int, int, int, int]] = []  # (x row, centre, scales, exp row)
+        self.q_abs: List[Tuple[int, int, int, int]] = []
+        self.n_aux = 0
+        self.hoisted: Dict[str, str] = {}  # theta/aux index text -> local name in serial_nb
+        self.pre = self.body("    ")  # serial_nb's preamble (hoisted parameters)
+        self.prep = self.body("    ")
+        self.A = self.body("        ")
+        self.A2 = self.body("        ")
+        self.B = self.body("        ")
+        self.D = self.body("        ")
+        self.out_rows: List[Tuple[int, str]] = []  # (output index, row offset or constant)
+        self.mamdani: List[str] = []  # function texts
+        self.memo: Dict[tuple, str] = {}
+        self.mark = ""  # the `# fz:LINE` of what loop D is generating, for loop B
+        self.b_mark = ""
+
+    # ------------------------------------------------------------ helpers
+    def c(self, v: float) -> str:
+        if not self.f32:
+            return float_text(v)
+        key = float(v) if not math.isnan(v) else "nan"
+        if key not in self.consts:
+            self.consts[key] = f"_k{len(self.consts)}"
+        return self.consts[key]
+
+    def body(self, indent: str) -> Body:
+        return Body(self.c, indent, self.counter)
+
+    def row(self) -> int:
+        self.n_rows += 1
+        return (self.n_rows - 1) * CH
+
+    def aux(self, n: int) -> int:
+        self.n_aux += n
+        return self.n_aux - n
+
+    def p(self, k: int) -> str:
+        """theta[k], hoisted into a local of serial_nb."""
+        return self._hoist(f"theta[{k}]", f"p{k}")
+
+    def a(self, k: int) -> str:
+        return self._hoist(f"aux[{k}]", f"a{k}")
+
+    def _hoist(self, src: str, name: str) -> str:
+        if src not in self.hoisted:
+            self.hoisted[src] = name
+            self.pre.emit(f"{name} = {src}")
+        return self.hoisted[src]
+
+    def var(self, b: Body, loop: str, v: int) -> str:
+        key = (loop, "x", v)
+        if key not in self.memo:
+            self.memo[key] = b.tmp(f"W[{v * CH} + i]", f"{loop}x{v}_")
+        return self.memo[key]
+
+    # ------------------------------------------------------------ loop A: variables
+    def variables(self) -> None:
+        low, b = self.low, self.A
+        names: Dict[int, str] = {}
+        for v, var in enumerate(low.vars):
+            if var.expr is None:
+                x = b.tmp(f"X[lo + i, {v}]", "in")
+            else:
+                b.emit(f"# fz:{var.line} let {var.name}")
+                x = b.name(self.arith(var.expr, names))
+            if var.clip is not None:
+                lo, hi = (self.c(z) for z in var.clip)
+                x = b.tmp(f"({lo} if {x} < {lo} else ({hi} if {x} > {hi} else {x}))", "in")
+            names[v] = x
+            b.emit(f"W[{v * CH} + i] = {x}")
+
+    def arith(self, e, names) -> str:
+        b, tag = self.A, e[0]
+        if tag == "num":
+            return self.c(e[1])
+        if tag == "var":
+            return names[e[1]]
+        if tag == "neg":
+            return f"-{b.name(self.arith(e[1], names))}"
+        if tag == "bin":
+            x = b.name(self.arith(e[2], names))
+            y = b.name(self.arith(e[3], names))
+            return f"{x} {e[1]} {y}"
+        args = [b.name(self.arith(a, names)) for a in e[2]]
+        return T.call(e[1], b, args)
+
+    # ------------------------------------------------------------ loops B, C: the exps
+    def scale_base(self, mf: L.MF) -> int:
+        """Where in aux a quadratic term's scales are (computed in prep)."""
+        key = ("scales", mf)
+        if key not in self.memo:
+            base = self.aux(T.scale_count(mf.kind))
+            P = [f"theta[{k}]" for k in mf.params]
+            big = self.c(1e30 if self.f32 else 1e200)
+            self.prep.emit(f"# fz:{mf.line} {mf.kind} scales")
+            for j, text in enumerate(T.prep_scales(mf.kind, self.prep, P, big)):
+                self.prep.emit(f"aux[{base + j}] = {text}")
+            self.memo[key] = str(base)
+        return int(self.memo[key])
+
+    def scales(self, mf: L.MF) -> List[str]:
+        base = self.scale_base(mf)
+        return [self.a(base + j) for j in range(T.scale_count(mf.kind))]
+
+    def q(self, atom: L.Atom) -> str:
+        """q of a quadratic atom, computed in loop B."""
+        key = ("q", atom.var, atom.mf)
+        if key not in self.memo:
+            x = self.var(self.B, "b", atom.var)
+            P = [self.p(k) for k in atom.mf.params]
+            self.memo[key] = self.B.name(T.quadratic(atom.mf.kind, self.B, x, P, self.scales(atom.mf)))
+        return self.memo[key]
+
+    def mark_b(self) -> None:
+        if self.mark and self.mark != self.b_mark:
+            self.B.emit(self.mark)
+            self.b_mark = self.mark
+
+    def exp_slot(self, key: tuple, make_arg) -> str:
+        """The exp of an argument computed in loop B, as a loop-D temporary."""
+        if key not in self.memo:
+            self.mark_b()
+            off = self.row()
+            self.exp_rows.append(off)
+            self.B.emit(f"W[{off} + i] = {make_arg()}")
+            self.memo[key] = self.D.tmp(f"W[{off} + i]", "e")
+        return self.memo[key]
+
+    def sum_slot(self, atoms: Sequence[L.Atom]) -> str:
+        """exp(-(q1 + q2 + ...)) of quadratic atoms. The Gaussians and spikes go
+        into constant tables that one generic loop per kind works through (a row
+        of each: W[e] -= q), which keeps the source short and compiles fast
+        however many rules there are; other kinds add their q in loop B."""
+        key = ("sum", tuple((a.var, a.mf) for a in atoms))
+        if key not in self.memo:
+            off = self.row()
+            self.exp_rows.append(off)
+            self.zero_rows.append(off)
+            for a in atoms:
+                table = {"gauss": self.q_square, "gaussian": self.q_square,
+                         "spike": self.q_abs}.get(a.mf.kind)
+                if table is not None:
+                    table.append((a.var * CH, a.mf.params[0], self.scale_base(a.mf), off))
+                else:
+                    q = self.q(a)
+                    self.mark_b()
+                    self.B.emit(f"W[{off} + i] = W[{off} + i] - {q}")
+            self.memo[key] = self.D.tmp(f"W[{off} + i]", "e")
+        return self.memo[key]
+
+    # ------------------------------------------------------------ loop D: conditions
+    def membership(self, atom: L.Atom) -> str:
+        key = ("m", atom.var, atom.mf)
+        if key in self.memo:
+            return self.memo[key]
+        mf, D = atom.mf, self.D
+        if mf.kind in T.QUADRATIC:
+            m = self.sum_slot([atom])
+        elif mf.kind in T.EXP_KINDS:
+            x = self.var(self.B, "b", atom.var)
+            P = [self.p(k) for k in mf.params]
+            args = None
+
+            def arg(j):
+                def make():
+                    nonlocal args
+                    if args is None:
+                        args = T.exp_arguments(mf.kind, self.B, x, P, [])
+                    return args[j]
+                return make
+            n = 2 if mf.kind in ("sigmoid_difference", "sigmoid_product") else 1
+            E = [self.exp_slot(("exp", atom.var, mf, j), arg(j)) for j in range(n)]
+            m = D.name(T.from_exp(mf.kind, D, E), "m")
+        elif mf.kind in T.ROW_KINDS:
+            m = D.tmp(f"W[{self.discrete_row(atom)} + i]", "m")
+        else:
+            x = self.var(D, "d", atom.var)
+            m = D.name(T.plain_membership(mf.kind, D, x, [self.p(k) for k in mf.params]), "m")
+        self.memo[key] = m
+        return m
+
+    def discrete_row(self, atom: L.Atom) -> int:
+        key = ("discrete", atom.var, atom.mf)
+        if key not in self.memo:
+            n = len(atom.mf.params) // 2
+            base = self.aux(2 * n)
+            self.prep.emit(f"# fz:{atom.mf.line} discrete points")
+            for j in range(n):
+                self.prep.emit(f"aux[{base + j}] = theta[{atom.mf.params[2 * j]}]")
+                self.prep.emit(f"aux[{base + n + j}] = theta[{atom.mf.params[2 * j + 1]}]")
+            self.prep.emit(f"sort_points(aux, {base}, {n})")
+            off = self.row()
+            x = self.var(self.A2, "a", atom.var)
+            self.A2.emit(f"W[{off} + i] = interp({x}, aux, {base}, {n})")
+            self.memo[key] = str(off)
+        return int(self.memo[key])
+
+    def atom(self, atom: L.Atom) -> str:
+        m = self.membership(atom)
+        if not atom.hedges:
+            return m
+        key = ("h", atom.var, atom.mf, atom.hedges)
+        if key not in self.memo:
+            self.memo[key] = T.hedges(atom.hedges, self.D, m)
+        return self.memo[key]
+
+    def fusable(self, x) -> bool:
+        return isinstance(x, L.Atom) and not x.hedges and x.mf.kind in T.QUADRATIC
+
+    def cond(self, node) -> str:
+        D, low = self.D, self.low
+        if isinstance(node, L.Atom):
+            return self.atom(node)
+        if isinstance(node, L.Not):
+            return D.name(f"{self.c(1.0)} - {D.name(self.cond(node.operand))}")
+        if isinstance(node, L.Named):
+            key = ("named", node.name)
+            if key not in self.memo:
+                line = next(ln for n, _, ln in low.conditions if n == node.name)
+                outer, self.mark = self.mark, f"# fz:{line} let {node.name}"
+                D.emit(self.mark)
+                self.memo[key] = D.name(self.cond(low.condition(node.name)), "c")
+                self.mark = outer
+            return self.memo[key]
+        kind, norm = ("and", low.and_) if isinstance(node, L.And) else ("or", low.or_)
+        ops = list(node.operands)
+        fused = [x for x in ops if self.fusable(x)]
+        how = {("and", "product"): "sum", ("and", "min"): "max", ("or", "max"): "min"}.get(
+            (kind, norm))
+        values = []
+        if how and len(fused) >= 2:
+            values.append(self.fused(how, fused))
+            ops = [x for x in ops if not self.fusable(x)]
+        values += [self.cond(x) for x in ops]
+        return T.fold(kind, norm, D, values)
+
+    def fused(self, how: str, atoms: Sequence[L.Atom]) -> str:
+        """exp(-(q1 + q2 + ...)) for a product, exp(-max q) for a min, exp(-min q) for a max."""
+        if how == "sum":
+            return self.sum_slot(atoms)
+
+        def make():
+            qs = [self.q(a) for a in atoms]
+            f = T.np_max if how == "max" else T.np_min
+            acc = qs[0]
+            for q in qs[1:]:
+                acc = self.B.name(f(self.B, acc, q))
+            return f"-{acc}"
+        key = ("fused", how, tuple((a.var, a.mf) for a in atoms))
+        return self.exp_slot(key, make)
+
+    # ------------------------------------------------------------ loop D: rules and outputs
+    def rules(self) -> None:
+        low, D, c = self.low, self.D, self.c
+        acc: Dict[int, List[str]] = {}  # tsk output -> [num, den]
+        strengths: Dict[int, Dict[int, str]] = {}  # class output -> class -> strength
+        rows: Dict[int, int] = {}  # rule index -> strength row (Mamdani)
+        for k, o in enumerate(low.outputs):
+            if o.kind == "tsk":
+                acc[k] = [D.tmp(c(0.0), "num"), D.tmp(c(0.0), "den")]
+            elif o.kind == "class":
+                strengths[k] = {}
+        for r_i, r in enumerate(low.rules):
+            self.mark = f"# fz:{r.line} rule {r.label}"
+            D.emit(self.mark)
+            s = D.name(self.cond(r.cond))
+            if r.weight is not None:
+                s = D.tmp(f"{s} * {self.p(r.weight)}", "s")
+            for k, cons in r.consequents:
+                o = low.outputs[k]
+                if o.kind == "tsk":
+                    z = D.name(self.tsk_value(cons))
+                    num, den = acc[k]
+                    acc[k] = [D.tmp(f"_fma({s}, {z}, {num})", "num"), D.tmp(f"{den} + {s}", "den")]
+                elif o.kind == "class":
+                    old = strengths[k].get(cons.index)
+                    strengths[k][cons.index] = s if old is None else D.name(
+                        T.norm("or", low.aggregation, D, old, s))
+                elif r_i not in rows:
+                    rows[r_i] = self.row()
+                    D.emit(f"W[{rows[r_i]} + i] = {s}")
+        for k, o in enumerate(low.outputs):
+            D.emit(f"# fz:{o.line} output {o.name}")
+            if o.kind == "tsk":
+                self.tsk_output(k, o, *acc[k])
+            elif o.kind == "class":
+                self.class_output(k, o, strengths[k])
+            else:
+                self.mamdani_output(k, o, rows)
+
+    def tsk_value(self, cons) -> str:
+        D = self.D
+        if isinstance(cons, L.Linear):
+            parts = []
+            for p, v in cons.terms:
+                parts.append(self.p(p) if v is None else f"{self.p(p)} * {self.var(D, 'd', v)}")
+            z = D.name(parts[0])
+            for part in parts[1:]:
+                z = D.tmp(f"{z} + {part}", "z")
+        elif cons.kind == "constant":
+            z = self.p(cons.params[0])
+        else:
+            P = cons.params
+            if len(P) == 1:
+                z = self.p(P[0])
+            else:
+                acc = D.name(f"{self.p(P[1])} * {self.var(D, 'd', 0)}")
+                for j in range(2, len(P)):
+                    acc = D.tmp(f"{acc} + {self.p(P[j])} * {self.var(D, 'd', j - 1)}", "z")
+                z = D.tmp(f"{self.p(P[0])} + {acc}", "z")
+        return z if cons.sign > 0 else D.tmp(f"-{z}", "z")
+
+    def finish(self, b: Body, o: L.Output, v: str) -> str:
+        if o.clip and o.range is not None:
+            lo, hi = (self.c(z) for z in o.range)
+            v = b.tmp(f"({lo} if {v} < {lo} else ({hi} if {v} > {hi} else {v}))", "y")
+        return v
+
+    def tsk_output(self, k: int, o: L.Output, num: str, den: str) -> None:
+        D, c = self.D, self.c
+        v = D.tmp(f"{num} / {den}" if self.low.defuzzify == "weighted_average" else num, "y")
+        v = self.finish(D, o, v)
+        self.store(k, D.tmp(f"({c(o.default)} if {den} == {c(0.0)} else {v})", "y"))
+
+    def class_output(self, k: int, o: L.Output, strengths: Dict[int, str]) -> None:
+        D, c = self.D, self.c
+        S = [strengths.get(j, c(0.0)) for j in range(len(o.classes))]
+        if self.low.classify == "winner":
+            best, top = c(0.0), S[0]
+            for j in range(1, len(S)):
+                best = D.tmp(f"({c(float(j))} if {S[j]} > {top} else {best})", "best")
+                top = D.tmp(f"({S[j]} if {S[j]} > {top} else {top})", "top")
+            v = best
+        else:
+            num = " + ".join(f"{s} * {c(float(j))}" for j, s in enumerate(S))
+            v = D.tmp(f"({num}) / ({' + '.join(S)})", "y")
+        nan = " or ".join(f"{s} != {s}" for s in S)
+        zero = " and ".join(f"{s} == {c(0.0)}" for s in S)
+        v = D.tmp(f"({c(math.nan)} if ({nan}) else {v})", "y")
+        self.store(k, D.tmp(f"({c(o.default)} if ({zero}) else {v})", "y"))
+
+    def store(self, k: int, v: str) -> None:
+        off = self.row()
+        self.D.emit(f"W[{off} + i] = {v}")
+        self.out_rows.append((k, f"W[{off} + i]"))
+
+    # ------------------------------------------------------------ Mamdani
+    def grid_mu(self, k: int, o: L.Output, fz: L.Fuzzy, R: int, ybase: int) -> int:
+        key = ("mu", k, fz)
+        if key not in self.memo:
+            base = self.aux(R)
+            b = self.body("        ")
+            y = b.tmp(f"aux[{ybase} + g]", "y")
+            m = T.exact_membership(fz.mf.kind, b, y, [f"theta[{p}]" for p in fz.mf.params])
+            m = T.hedges(fz.hedges, b, b.name(m))
+            b.emit(f"aux[{base} + g] = {m}")
+            self.prep.emit(f"# fz:{fz.mf.line} {o.name} term on the grid")
+            self.prep.emit(f"for g in range({R}):")
+            self.prep.lines += b.lines
+            self.memo[key] = str(base)
+        return int(self.memo[key])
+
+    def mamdani_output(self, k: int, o: L.Output, rows: Dict[int, int]) -> None:
+        low, c = self.low, self.c
+        parts = [(rows[i], cons) for i, r in enumerate(low.rules)
+                 for kk, cons in r.consequents if kk == k]
+        if not parts:
+            self.out_rows.append((k, c(o.default)))
+            return
+        R = low.resolution
+        lo, hi = o.range
+        ybase = self.aux(R)
+        self.prep.emit(f"# fz:{o.line} {o.name}: the grid")
+        self.prep.emit(f"dx{k} = ({c(hi)} - {c(lo)}) / {c(float(R))}")
+        self.prep.emit(f"for g in range({R}):")
+        self.prep.emit(f"    aux[{ybase} + g] = {c(lo)} + (g + {c(0.5)}) * dx{k}")
+        mus = [self.grid_mu(k, o, cons, R, ybase) for _, cons in parts]
+        f = self.body("            ")
+        ws = [f.tmp(f"W[{row} + i]", "w") for row, _ in parts]
+        g = self.body("                ")
+        vals = [g.name(T.norm("and", low.implication, g, w, f"aux[{mu} + g]"))
+                for w, mu in zip(ws, mus)]
+        g.emit(f"agg[g] = {T.fold('or', low.aggregation, g, vals)}")
+        d = low.defuzzify
+        call = (f"defuzz_maxima(agg, grid, {R}, {_DEFUZZ_MODE[d]})" if d in _DEFUZZ_MODE
+                else f"defuzz_{d}(agg, grid, {R})")
+        e = self.body("            ")
+        e.emit(f"nan, zero = agg_flags(agg, {R})")
+        v = e.tmp(call, "y")
+        v = e.tmp(f"({c(math.nan)} if nan else {v})", "y")
+        v = self.finish(e, o, v)
+        e.emit(f"out[lo + i, {k}] = ({c(o.default)} if zero else {v})")
+        lines = [f"# fz:{o.line} output {o.name}", "@_exact",
+                 f"def _mamdani_{k}(W, aux, out, lo, m):",
+                 f"    agg = np.empty({R}, _DT)", f"    grid = aux[{ybase}:{ybase + R}]",
+                 "    for i in range(m):"] + [ln[4:] for ln in f.lines] + [
+                 f"        for g in range({R}):"] + [ln[4:] for ln in g.lines] + [
+                 ln[4:] for ln in e.lines]
+        self.mamdani.append("\n".join(lines))
+
+    # ------------------------------------------------------------ assembly
+    def generate(self) -> str:
+        self.variables()
+        self.rules()
+        return self.assemble()
+
+    def assemble(self) -> str:
+        low = self.low
+        n_w = self.n_rows * CH
+        def code(part):  # a body's lines, or none when it holds only comments
+            return part.lines if any(not ln.lstrip().startswith("#") for ln in part.lines) else []
+
+        body = []
+        for part in (self.A, self.A2):
+            if code(part):
+                body += ["    for i in range(m):"] + part.lines
+        if self.zero_rows:
+            body += ["    for k in range(_ZERO_ROWS.shape[0]):",
+                     "        W[_ZERO_ROWS[k]:_ZERO_ROWS[k] + m] = " + self.c(0.0)]
+        for name, table in (("_Q_SQUARE", self.q_square), ("_Q_ABS", self.q_abs)):
+            if table:
+                body += table_loop(name, "square" if name == "_Q_SQUARE" else "abs")
+        if code(self.B):
+            body += ["    for i in range(m):"] + self.B.lines
+        if self.exp_rows:
+            body += ["    if m == 1:",
+                     "        for k in range(_EXP_ROWS.shape[0]):",
+                     "            W[_EXP_ROWS[k]] = _exp(W[_EXP_ROWS[k]])",
+                     "    else:",
+                     "        for k in range(_EXP_ROWS.shape[0]):",
+                     "            es = W[_EXP_ROWS[k]:_EXP_ROWS[k] + m]",
+                     "            for i in range(m):", "                es[i] = _exp(es[i])"]
+        if code(self.D):
+            body += ["    for i in range(m):"] + self.D.lines
+        if self.out_rows:
+            body += ["    for i in range(m):"] + [f"        out[lo + i, {k}] = {src}"
+                                                    for k, src in self.out_rows]
+        body += [f"    _mamdani_{k}(W, aux, out, lo, m)" for k in self._mamdani_ids()]
+        chunk = ["@_exact", "def serial_nb(X, theta, aux, out, W):",
+                 '    """out (N, N_OUT) = outputs of the rows of X (N, N_IN) on this thread, in',
+                 '    chunks of CH rows; W a workspace of N_W values."""',
+                 "    n = X.shape[0]"] + self.pre.lines + [
+                 "    for lo in range(0, n, CH):", "        m = min(CH, n - lo)"] + [
+                 "    " + line for line in body]
+        prep = ["@_exact", "def _prep_into(theta, aux):",
+                '    """Fill aux with what the kernel derives from theta."""'] + (
+            self.prep.lines or ["    pass"])
+        consts = "\n".join(f"{n} = np.float32({float_text(v) if v != 'nan' else 'math.nan'})"
+                           for v, n in self.consts.items())
+        head = [
+            f"_DT = np.{self.dtype}",
+            f"_exp = pexp{'32' if self.f32 else '64'}",
+            f"N_IN = {low.n_inputs}",
+            f"N_OUT = {len(low.outputs)}",
+            f"N_PARAMS = {low.n_params}",
+            f"N_AUX = {max(self.n_aux, 1)}",
+            f"CH = {CH}",
+            f"N_W = {n_w}",
+            f"INPUTS = {tuple(low.inputs)!r}",
+            f"OUTPUTS = {tuple(o.name for o in low.outputs)!r}",
+            f"_EXP_ROWS = np.array({self.exp_rows!r}, dtype=np.int64)",
+            f"_ZERO_ROWS = np.array({self.zero_rows!r}, dtype=np.int64)",
+            f"_Q_SQUARE = np.array({self.q_square!r}, dtype=np.int64).reshape(-1, 4)",
+            f"_Q_ABS = np.array({self.q_abs!r}, dtype=np.int64).reshape(-1, 4)",
+        ]
+        parts = ["\n".join(head), consts, "\n".join(prep), *self.mamdani, "\n".join(chunk),
+                 DRIVERS]
+        return "\n\n\n".join(p for p in parts if p) + "\n"
+
+    def _mamdani_ids(self) -> List[int]:
+        return [int(t.split("def _mamdani_", 1)[1].split("(", 1)[0]) for t in self.mamdani]
+
+
+def generate(low: L.Lowered, dtype: str = "float64", about: str = "",
+             standalone: bool = False) -> str:
+    """The module text of the kernels of `low` (deterministic: the same structure
+    gives the same text). standalone: carry the helpers' source instead of
+    importing them from fzc."""
+    body = Generator(low, dtype).generate()
+    head = HEADER.format(
+        title=f"fzc kernels for system {low.name} ({dtype}); generated, do not edit.",
+        about=about or f"Rule file line {low.line} (marks `# fz:LINE` below point into it).",
+        inputs=", ".join(low.inputs) or "none",
+        outputs=", ".join(o.name for o in low.outputs) or "none",
+        n_params=low.n_params, dtype=dtype)
+    helpers = prelude_text() if standalone else prelude_import()
+    return head + "\n" + helpers + "\n\n" + body

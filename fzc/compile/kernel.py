@@ -1,0 +1,253 @@
+"""Generated source -> cached numba kernels, and the `Kernel` object around them.
+
+numba caches only functions that live in real files (numba issue 3501), so the
+generated text is written to `<cache>/k_<hash>.py` and imported from there;
+`njit(cache=True)` then keeps the machine code beside it (`__pycache__`). The
+hash covers the generated text and the fzc version, and the text depends only
+on the system's structure: new parameter values reuse the same file and the
+same machine code. The cache folder is `$FZC_CACHE_DIR`, else
+`~/.cache/fzc/kernels`. Files are written once, atomically (temporary file,
+then a hard link or rename), so two processes compiling at once are safe.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+import threading
+from pathlib import Path
+from typing import Mapping, Optional, Sequence
+
+import numpy as np
+
+from ..errors import FzError
+
+PARALLEL_MIN = 4096  # rows from which batch() spreads over the cores
+_ENTRY_POINTS = ("prep_into_nb", "evaluate_into_nb", "serial_nb", "jobs_nb", "prep_nb",
+                 "evaluate_nb", "single_nb", "batch_serial_nb", "batch_parallel_nb",
+                 "population_nb")
+_lock = threading.Lock()
+_ndarray, _empty = np.ndarray, np.empty
+_loaded = {}  # path -> module
+
+
+def cache_dir() -> Path:
+    d = os.environ.get("FZC_CACHE_DIR")
+    return Path(d) if d else Path.home() / ".cache" / "fzc" / "kernels"
+
+
+def source_key(text: str) -> str:
+    from .. import __version__
+
+    return hashlib.sha256(f"fzc {__version__}\n{text}".encode("utf-8")).hexdigest()[:32]
+
+
+def _write_once(path: Path, text: str) -> None:
+    """Create path with text unless it exists, atomically (readers never see a part)."""
+    if path.exists():
+        return
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp", dir=str(path.parent))
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; a cache folder may be shared
+        try:
+            os.link(tmp, path)  # fails if another process got there first: fine
+        except FileExistsError:
+            pass
+        except OSError:  # no hard links here: a rename is atomic too
+            if not path.exists():
+                os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def load_source(text: str):
+    """The module of generated `text`, written to (or found in) the cache and imported."""
+    key = source_key(text)
+    path = cache_dir() / f"k_{key}.py"
+    with _lock:
+        mod = _loaded.get(str(path))
+        if mod is not None:
+            return mod
+        _write_once(path, text)
+        if path.read_text(encoding="utf-8") != text:  # a damaged file: replace it
+            path.unlink()
+            _write_once(path, text)
+        name = f"fzc_kernel_{key}"
+        spec = importlib.util.spec_from_file_location(name, str(path))
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        try:
+            spec.loader.exec_module(mod)
+        except BaseException:
+            sys.modules.pop(name, None)
+            raise
+        _loaded[str(path)] = mod
+        return mod
+
+
+class Kernel:
+    """Compiled kernels of one system with one parameter vector.
+
+    k(x) -> (n_outputs,)        one input vector (the simulator's case)
+    k.batch(X) -> (N, n_out)    rows of X; serial for small N, all cores for large
+    k.population(X, Theta)      (P, N, n_out): every row of Theta (P, n_params) as theta
+    k.with_params(theta)        the same kernels with other parameter values
+    k.theta, k.param_names      the parameter vector (module.parameters() order)
+
+    For numba callers the raw functions are attributes (signatures in the
+    generated module's docstring, `k.source`): single_nb(x, theta) -> y,
+    evaluate_nb(x, theta, aux) -> y, evaluate_into_nb(x, theta, aux, out, W)
+    (W a workspace of k.workspace_size values: no allocation), prep_nb(theta)
+    -> aux, batch_serial_nb(X, theta, aux, out), batch_parallel_nb(...),
+    population_nb(X, Theta, out), and the cores serial_nb, jobs_nb and
+    prep_into_nb. k.aux is prep_nb(k.theta). Arrays must be C-contiguous and
+    of k.dtype. Only what is called gets compiled: `warm()` compiles what k(x),
+    batch and population use, `warm(everything=True)` the rest. float32
+    kernels: see docs/kernels.md for their error bound.
+    """
+
+    def __init__(self, module, system_name: str, param_names: Sequence[str], theta,
+                 source: str, dtype, aux=None):
+        """module: the loaded generated module; theta: the parameter values, in
+        the order of param_names; aux: prep_nb(theta) if already known."""
+        self._mod = module
+        self.system = system_name
+        self.source = source
+        self.path = getattr(module, "__file__", None)
+        self.dtype = np.dtype(dtype)
+        self.inputs = tuple(module.INPUTS)
+        self.outputs = tuple(module.OUTPUTS)
+        self.param_names = tuple(param_names)
+        self._n_in, self._n_out = len(self.inputs), len(self.outputs)
+        self._dt = np.empty(0, self.dtype).dtype  # the dtype object arrays carry (an identity test)
+        self._xshape = (self._n_in,)
+        self._xstrides = (self.dtype.itemsize,)
+        self._theta = self._vector(theta)
+        for name in _ENTRY_POINTS:
+            setattr(self, name, getattr(module, name))
+        self.aux = self._prep(self._theta) if aux is None else aux
+        self._work = np.empty(module.N_W, dtype=self.dtype)
+        # what a call needs, in one tuple: one attribute lookup instead of eight
+        self._fast = (self.evaluate_into_nb, self._theta, self.aux, self._work, self._dt,
+                      self._xshape, self._xstrides, self._n_out)
+
+    @property
+    def workspace_size(self) -> int:
+        return int(self._mod.N_W)
+
+    # ------------------------------------------------------------ parameters
+    @property
+    def theta(self) -> np.ndarray:
+        return self._theta.copy()
+
+    def _vector(self, theta) -> np.ndarray:
+        if isinstance(theta, Mapping):
+            v = np.array(self._theta, dtype=float)
+            index = {n: i for i, n in enumerate(self.param_names)}
+            for k, x in theta.items():
+                full = k if k in index else f"{self.system}.{k}"
+                if full not in index:
+                    raise FzError(f"{self.system}: no parameter named '{k}'")
+                v[index[full]] = float(x)
+            theta = v
+        v = np.ascontiguousarray(theta, dtype=self.dtype)
+        if v.shape != (len(self.param_names),):
+            raise FzError(f"{self.system}: expected {len(self.param_names)} parameters, "
+                          f"got shape {v.shape}")
+        return v
+
+    def with_params(self, theta) -> "Kernel":
+        """The same compiled kernels with parameter vector (or {name: value}) theta."""
+        return Kernel(self._mod, self.system, self.param_names, self._vector(theta),
+                      self.source, self.dtype)
+
+    def _prep(self, theta) -> np.ndarray:
+        aux = np.empty(self._mod.N_AUX, dtype=self.dtype)
+        self.prep_into_nb(theta, aux)
+        return aux
+
+    def _theta_aux(self, theta):
+        if theta is None:
+            return self._theta, self.aux
+        v = self._vector(theta)
+        return v, self._prep(v)
+
+    # ------------------------------------------------------------ evaluation
+    def __call__(self, x, theta=None) -> np.ndarray:
+        into, th, aux, work, dt, shape, strides, n_out = self._fast
+        if (theta is None and type(x) is _ndarray and x.dtype is dt and x.shape == shape
+                and x.strides == strides):  # the simulator's case: no conversion, no copy
+            out = _empty(n_out, dt)
+            into(x, th, aux, out, work)
+            return out
+        x = np.ascontiguousarray(x, dtype=self.dtype)
+        if x.shape != shape:
+            raise FzError(f"{self.system}: expected {self._n_in} inputs "
+                          f"({', '.join(self.inputs)}), got shape {x.shape}")
+        th, aux = self._theta_aux(theta)
+        out = _empty(n_out, dt)
+        into(x, th, aux, out, work)
+        return out
+
+    def _rows(self, X) -> np.ndarray:
+        X = np.ascontiguousarray(X, dtype=self.dtype)
+        if X.ndim != 2 or X.shape[1] != self._n_in:
+            raise FzError(f"{self.system}: expected an (N, {self._n_in}) array, "
+                          f"got shape {X.shape}")
+        return X
+
+    def batch(self, X, theta=None, parallel: Optional[bool] = None) -> np.ndarray:
+        X = self._rows(X)
+        th, aux = self._theta_aux(theta)
+        out = np.empty((X.shape[0], self._n_out), dtype=self.dtype)
+        if parallel is None:
+            parallel = X.shape[0] >= PARALLEL_MIN
+        if parallel:
+            self.jobs_nb(X, th[None, :], aux[None, :], out[None, :, :])
+        else:
+            self.serial_nb(X, th, aux, out, self._work)
+        return out
+
+    def population(self, X, Theta) -> np.ndarray:
+        X = self._rows(X)
+        T = np.ascontiguousarray(Theta, dtype=self.dtype)
+        if T.ndim != 2 or T.shape[1] != len(self.param_names):
+            raise FzError(f"{self.system}: expected a (P, {len(self.param_names)}) array of "
+                          f"parameter vectors, got shape {T.shape}")
+        A = np.empty((T.shape[0], self._mod.N_AUX), dtype=self.dtype)
+        for p in range(T.shape[0]):
+            self.prep_into_nb(T[p], A[p])
+        out = np.empty((T.shape[0], X.shape[0], self._n_out), dtype=self.dtype)
+        self.jobs_nb(X, T, A, out)
+        return out
+
+    # ------------------------------------------------------------ compiling
+    def signatures(self):
+        """(function, signature) of every entry point, for eager compilation."""
+        from numba import types
+
+        a1 = types.Array(types.float32 if self.dtype == np.float32 else types.float64, 1, "C")
+        a2, a3 = a1.copy(ndim=2), a1.copy(ndim=3)
+        return [(self.prep_into_nb, (a1, a1)), (self.evaluate_into_nb, (a1,) * 5),
+                (self.serial_nb, (a2, a1, a1, a2, a1)), (self.jobs_nb, (a2, a2, a2, a3)),
+                (self.prep_nb, (a1,)), (self.evaluate_nb, (a1, a1, a1)),
+                (self.single_nb, (a1, a1)), (self.batch_serial_nb, (a2, a1, a1, a2)),
+                (self.batch_parallel_nb, (a2, a1, a1, a2)), (self.population_nb, (a2, a2, a3))]
+
+    def warm(self, everything: bool = False) -> "Kernel":
+        """Compile (or load from the cache) now what k(x), batch and population
+        use; everything: the numba-facing wrappers too (each takes ~0.5 s cold)."""
+        for f, sig in self.signatures()[: None if everything else 4]:
+            f.compile(sig)
+        return self
+
+    def __repr__(self):
+        return (f"<fzc.Kernel {self.system} {self.dtype.name}: {', '.join(self.inputs)} -> "
+                f"{', '.join(self.outputs)}, {len(self.param_names)} parameters>")

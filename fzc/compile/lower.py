@@ -1,0 +1,320 @@
+"""Lowering: an `ir.System` to the flat, resolved form the code generator reads.
+
+Names are gone here: variables are indices (the system's inputs in
+declaration order, then its derived inputs), parameters are indices into the
+theta vector (every parameter of the system, tunable or not, in
+`module.parameters(system)` order), mirrors are expanded into ordinary rules
+(aliases rebound, negated outputs carried as a sign), and named conditions
+are trees of their own that rules refer to by name.
+
+What is resolved how (settings and their defaults, term tables, mirror
+expansion and labels) is read with the reference evaluator's own helpers
+(ref_tables.Tables, ref_rules.expand_rules), so the compiler and the oracle
+cannot disagree on names; only the arithmetic is written twice.
+
+Nothing here holds a parameter's value: a Lowered system is pure structure,
+so it (and the source generated from it) is the same for every theta.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Dict, Optional, Tuple, Union
+
+from .. import ir
+from ..params import slots
+from .ref_ops import FUNCTIONS, HEDGES
+from .ref_rules import expand_rules
+from .ref_tables import Tables, err
+
+
+# ---------------------------------------------------------------- structure
+
+@dataclass(frozen=True)
+class MF:
+    """A term: its kind and the theta indices of its arguments."""
+
+    kind: str
+    params: Tuple[int, ...]
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Atom:
+    """`var is [hedges] term` with the variable resolved (aliases applied)."""
+
+    var: int
+    mf: MF
+    hedges: Tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Not:
+    operand: "Cond"
+
+
+@dataclass(frozen=True)
+class And:
+    operands: Tuple["Cond", ...]
+
+
+@dataclass(frozen=True)
+class Or:
+    operands: Tuple["Cond", ...]
+
+
+@dataclass(frozen=True)
+class Named:
+    name: str
+
+
+Cond = Union[Atom, Not, And, Or, Named]
+
+# derived-input arithmetic: ("var", i) | ("num", v) | ("bin", op, a, b) | ("neg", a)
+# | ("call", name, (args...))
+Expr = tuple
+
+
+@dataclass(frozen=True)
+class Var:
+    name: str
+    clip: Optional[Tuple[float, float]]
+    expr: Optional[Expr] = None  # derived inputs only
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Linear:
+    """A TSK value: the sum of (theta index, variable index or None for the
+    constant) in written order, times sign."""
+
+    terms: Tuple[Tuple[int, Optional[int]], ...]
+    sign: float = 1.0
+
+
+@dataclass(frozen=True)
+class TermValue:
+    """`y is T` for a TSK output term: constant(v) or linear(c0, c1, ...) over the inputs."""
+
+    kind: str
+    params: Tuple[int, ...]
+    sign: float = 1.0
+
+
+@dataclass(frozen=True)
+class Fuzzy:
+    """`y is [hedges] T` for a Mamdani output."""
+
+    mf: MF
+    hedges: Tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Label:
+    index: int
+
+
+Consequent = Union[Linear, TermValue, Fuzzy, Label]
+
+
+@dataclass(frozen=True)
+class Rule:
+    label: str
+    cond: Cond
+    weight: Optional[int]  # theta index, None for weight 1
+    consequents: Tuple[Tuple[int, Consequent], ...]  # (output index, consequent)
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Output:
+    name: str
+    kind: str  # "tsk" | "mamdani" | "class"
+    range: Optional[Tuple[float, float]]
+    clip: bool
+    default: float
+    classes: Tuple[str, ...] = ()
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Lowered:
+    name: str
+    kind: str
+    n_inputs: int
+    n_params: int
+    vars: Tuple[Var, ...]  # inputs, then derived inputs
+    conditions: Tuple[Tuple[str, Cond, int], ...]  # (name, tree, line)
+    rules: Tuple[Rule, ...]
+    outputs: Tuple[Output, ...]
+    and_: str
+    or_: str
+    implication: str
+    aggregation: str
+    defuzzify: Optional[str]
+    resolution: int
+    classify: str
+    line: int = 0
+
+    @property
+    def inputs(self) -> Tuple[str, ...]:
+        return tuple(v.name for v in self.vars[:self.n_inputs])
+
+    def condition(self, name: str) -> Cond:
+        for n, c, _ in self.conditions:
+            if n == name:
+                return c
+        raise KeyError(name)
+
+
+# ---------------------------------------------------------------- lowering
+
+def _line(node) -> int:
+    sp = getattr(node, "span", None)
+    return sp.line if sp is not None else 0
+
+
+class _Lowerer:
+    def __init__(self, system: ir.System):
+        self.system = system
+        self.t = Tables(system)
+        self.index: Dict[int, int] = {id(s.num): i for i, s in enumerate(slots(system))}
+        self.n_params = len(self.index)
+        names = list(system.input_names) + [d.name for d in self.t.derived]
+        self.var_index = {n: i for i, n in enumerate(names)}
+        self.n_inputs = len(system.input_names)
+
+    def param(self, num: ir.Num) -> int:
+        try:
+            return self.index[id(num)]
+        except KeyError:  # a number the parameter table does not know: a bug of ours
+            raise err(f"internal: a number on line {_line(num)} is not a parameter slot")
+
+    def mf(self, term: ir.Term) -> MF:
+        return MF(term.kind, tuple(self.param(a) for a in term.args), _line(term))
+
+    # ------------------------------------------------------------ variables
+    def variables(self) -> Tuple[Var, ...]:
+        out = []
+        for name in self.var_index:
+            v = self.t.vars[name]
+            clip = v.range if v.clip else None
+            if v.derived is None:
+                out.append(Var(name, clip, None, 0))
+            else:
+                out.append(Var(name, clip, self.arith(v.derived.expr), _line(v.derived)))
+        return tuple(out)
+
+    def arith(self, e) -> Expr:
+        e = ir.strip_parens(e)
+        if isinstance(e, ir.Lit):
+            return ("num", float(e.value.value))
+        if isinstance(e, ir.Var):
+            if e.name not in self.var_index:
+                raise err(f"'{e.name}' is not a number here", e.span)
+            return ("var", self.var_index[e.name])
+        if isinstance(e, ir.BinOp):
+            return ("bin", e.op, self.arith(e.left), self.arith(e.right))
+        if isinstance(e, ir.Neg):
+            return ("neg", self.arith(e.operand))
+        if isinstance(e, ir.Call):
+            f, arity = FUNCTIONS.get(e.func, (None, -1))
+            if f is None or (arity is None and not e.args) or (arity not in (None, len(e.args))):
+                raise err(f"bad call of '{e.func}'", e.span)
+            return ("call", e.func, tuple(self.arith(a) for a in e.args))
+        raise err("a derived input is arithmetic, not a condition", getattr(e, "span", None))
+
+    # ------------------------------------------------------------ conditions
+    def cond(self, e, resolve, stack=()) -> Cond:
+        e = ir.strip_parens(e)
+        if isinstance(e, ir.Is):
+            name = resolve(e.var)
+            var = self.t.vars.get(name)
+            if var is None or e.term not in var.terms:
+                raise err(f"'{name}' has no term '{e.term}'", e.span)
+            for h in e.hedges:
+                if h not in HEDGES:
+                    raise err(f"unknown hedge '{h}'", e.span)
+            return Atom(self.var_index[name], self.mf(var.terms[e.term]), tuple(e.hedges))
+        if isinstance(e, ir.Not):
+            return Not(self.cond(e.operand, resolve, stack))
+        if isinstance(e, ir.And):
+            return And(tuple(self.cond(x, resolve, stack) for x in e.operands))
+        if isinstance(e, ir.Or):
+            return Or(tuple(self.cond(x, resolve, stack) for x in e.operands))
+        if isinstance(e, ir.Var) and e.name in self.t.conditions:
+            if e.name in stack:
+                raise err(f"condition '{e.name}' refers to itself", e.span)
+            return Named(e.name)
+        raise err("expected a condition", getattr(e, "span", None))
+
+    def conditions(self):
+        out = []
+        for name, let in self.t.conditions.items():
+            out.append((name, self.cond(let.expr, lambda n: n, (name,)), _line(let)))
+        return tuple(out)
+
+    # ------------------------------------------------------------ rules
+    def consequent(self, r, c, outputs) -> Tuple[int, Consequent]:
+        names = [o.name for o in outputs]
+        if c.output not in names:
+            raise err(f"rule {r.label}: '{c.output}' is not an output", c.span)
+        k = names.index(c.output)
+        o = self.t.outputs[c.output]
+        sign = -1.0 if c.output in r.negate else 1.0
+        if sign < 0 and o.kind != "tsk":
+            raise err(f"mirror '{r.block}' negates '{c.output}', which is not a TSK output")
+        if isinstance(c, ir.Assign):
+            if o.kind != "tsk":
+                raise err(f"rule {r.label}: '{c.output} = ...' is for TSK outputs", c.span)
+            terms = []
+            for lt in c.terms:
+                if lt.var is None:
+                    terms.append((self.param(lt.coef), None))
+                else:
+                    name = r.resolve(lt.var)
+                    if name not in self.var_index:
+                        raise err(f"rule {r.label}: '{lt.var}' is not an input", lt.span)
+                    terms.append((self.param(lt.coef), self.var_index[name]))
+            return k, Linear(tuple(terms), sign)
+        if o.kind == "class":
+            if c.term not in o.classes or c.hedges:
+                raise err(f"rule {r.label}: '{c.term}' is not a class of '{o.name}'", c.span)
+            return k, Label(o.classes.index(c.term))
+        t = o.terms.get(c.term)
+        if t is None:
+            raise err(f"rule {r.label}: output '{o.name}' has no term '{c.term}'", c.span)
+        if o.kind == "tsk":
+            if c.hedges:
+                raise err(f"rule {r.label}: a TSK output term takes no hedge", c.span)
+            if t.kind == "linear" and len(t.args) != self.n_inputs + 1:
+                raise err(f"output '{o.name}', term '{t.name}' needs {self.n_inputs + 1} "
+                          f"coefficients", t.span)
+            return k, TermValue(t.kind, tuple(self.param(a) for a in t.args), sign)
+        for h in c.hedges:
+            if h not in HEDGES:
+                raise err(f"unknown hedge '{h}'", c.span)
+        return k, Fuzzy(self.mf(t), tuple(c.hedges))
+
+    def lower(self) -> Lowered:
+        s, t = self.system, self.t
+        outputs = tuple(
+            Output(o.name, o.kind, o.range, o.clip, o.default, o.classes, _line(o.decl))
+            for o in t.outputs.values())
+        rules = []
+        for r in expand_rules(s):
+            cond = self.cond(r.rule.condition, r.resolve)
+            w = None if r.rule.weight is None else self.param(r.rule.weight)
+            cons = tuple(self.consequent(r, c, outputs) for c in r.rule.consequents)
+            rules.append(Rule(r.label, cond, w, cons, _line(r.rule)))
+        return Lowered(
+            name=s.name, kind=s.kind, n_inputs=self.n_inputs, n_params=self.n_params,
+            vars=self.variables(), conditions=self.conditions(), rules=tuple(rules),
+            outputs=outputs, and_=t.and_, or_=t.or_, implication=t.implication,
+            aggregation=t.aggregation, defuzzify=t.defuzzify, resolution=t.resolution,
+            classify=t.classify, line=_line(s))
+
+
+def lower(system: ir.System) -> Lowered:
+    """The lowered form of `system` (raises FzError on what cannot be resolved)."""
+    return _Lowerer(system).lower()

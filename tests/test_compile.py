@@ -1,0 +1,305 @@
+"""The compiler's API and machinery: kernels, parameters as arrays, population
+evaluation, the on-disk cache, `# fz:LINE` marks, numba callers, the standalone
+export and the `fzc compile` command. (Agreement with the reference evaluator
+on every construct: tests/test_differential.py.)"""
+
+import math
+import os
+import subprocess
+import sys
+import textwrap
+import threading
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import fzc
+from fzc import FzError
+from fzc.cli import main
+from fzc.compile import ReferenceKernel, kernel_source
+from fzc.compile import kernel as kernel_mod
+from fzc.compile.kernel import Kernel
+from fzc.compile.prelude import pexp32, pexp64
+
+from conftest import GOLDEN, ROOT, RULES
+
+SMALL = """\
+system tiny: tsk 0
+  input x in [0, 10]
+    lo = gauss(2, 3)
+    hi = gauss(8, 3)
+  input y in [0, 1]
+    mid = triangle(0, 0.5, 1)
+  output z in [0, 1]
+    default: 0.5
+  rule 1: if x is lo and y is mid then z = 0.2
+  rule 2: if x is hi then z = 0.9
+"""
+
+
+def flc2_inputs(n, seed=0):
+    rng = np.random.default_rng(seed)
+    return np.column_stack([rng.uniform(0, 500, n), rng.uniform(0, 500, n),
+                            rng.uniform(0.5, 1.5, n), rng.uniform(0.5, 1.5, n),
+                            rng.uniform(-500, 0, n)])
+
+
+@pytest.fixture(scope="module")
+def flc2():
+    m = fzc.load(RULES / "flc2.fz")
+    return m, m.compile()
+
+
+# ---------------------------------------------------------------- kernels
+
+
+def test_compile_gives_a_compiled_kernel_and_the_reference_on_request(flc2):
+    m, k = flc2
+    assert isinstance(k, Kernel) and k.dtype == np.float64
+    assert k.inputs == ("D1", "Dn", "v1", "vn", "dD") and k.outputs == ("alpha1", "alphan")
+    assert k.param_names == tuple(p.name for p in m.parameters())
+    assert np.array_equal(k.theta, [p.value for p in m.parameters()])
+    assert isinstance(m.compile(backend="reference"), ReferenceKernel)
+    with pytest.raises(FzError):
+        m.compile(backend="gpu")
+    with pytest.raises(FzError):
+        m.compile(dtype="float16")
+
+
+def test_wrong_shapes_are_fzerrors(flc2):
+    _, k = flc2
+    for bad in ([1, 2, 3], np.zeros((1, 5)), np.zeros(6)):
+        with pytest.raises(FzError):
+            k(bad)
+    with pytest.raises(FzError):
+        k.batch(np.zeros((3, 4)))
+    with pytest.raises(FzError):
+        k.batch(np.zeros(5))
+    with pytest.raises(FzError):
+        k.population(np.zeros((3, 5)), np.zeros((2, 119)))
+    with pytest.raises(FzError):
+        k.with_params(np.zeros(3))
+    with pytest.raises(FzError):
+        k.with_params({"flc2.no.such": 1.0})
+
+
+def test_single_batch_serial_and_parallel_agree(flc2):
+    _, k = flc2
+    X = flc2_inputs(kernel_mod.PARALLEL_MIN + 777)
+    Y = k.batch(X)
+    assert Y.shape == (X.shape[0], 2)
+    assert np.array_equal(Y, k.batch(X, parallel=False))
+    assert np.array_equal(Y, k.batch(X, parallel=True))
+    for i in (0, 1, 4096, X.shape[0] - 1):
+        assert np.array_equal(k(X[i]), Y[i])
+        assert np.array_equal(k(list(X[i])), Y[i])
+    assert np.array_equal(k(np.asfortranarray(X)[3]), Y[3])  # a strided row
+    assert k.batch(np.zeros((0, 5))).shape == (0, 2)
+    x = X[7].copy()
+    y1 = k(x)
+    y1[:] = -1  # results are fresh arrays
+    assert np.array_equal(k(x), Y[7])
+
+
+def test_no_rule_firing_gives_the_default_not_a_division_by_zero():
+    m = fzc.load_text(SMALL)
+    k = m.compile()
+    far = np.array([1e6, 0.5])  # every membership underflows to 0
+    assert k(far)[0] == 0.5
+    assert np.isnan(fzc.load(RULES / "flc2.fz").compile()(np.full(5, 1e6))).all()
+    assert np.isnan(k(np.array([np.nan, 0.5]))[0])  # a NaN input that rule 1 reads
+
+
+def test_new_parameter_values_never_recompile(flc2):
+    m, k = flc2
+    X = flc2_inputs(50)
+    values = {"flc2.rule.3.alpha1": 0.9125, "flc2.D1.r2.width": 77.0, "flc2.dD.r5.center": -90}
+    m2 = fzc.load_text(m.write_back(values), "flc2b.fz")
+    k2 = m2.compile()
+    assert k2.path == k.path  # same structure: the same cached module
+    k3 = k.with_params(values)
+    assert np.array_equal(k3.theta, k2.theta)
+    assert np.allclose(k3.batch(X), k2.batch(X), rtol=0, atol=0)
+    assert np.array_equal(k(X[0], theta=k2.theta), k2(X[0]))
+    assert np.array_equal(k.batch(X, theta=k2.theta), k2.batch(X))
+    assert not np.array_equal(k.batch(X), k2.batch(X))
+
+
+def test_population_rows_are_separate_calls_with_each_theta(flc2):
+    _, k = flc2
+    rng = np.random.default_rng(2)
+    X = flc2_inputs(3000, seed=3)
+    Theta = k.theta * rng.uniform(0.8, 1.2, (5, k.theta.size))
+    Y = k.population(X, Theta)
+    assert Y.shape == (5, 3000, 2)
+    for p in range(5):
+        assert np.array_equal(Y[p], k.with_params(Theta[p]).batch(X))
+    assert k.population(X, Theta[:0]).shape == (0, 3000, 2)
+
+
+def test_float32_on_request(flc2):
+    m, k = flc2
+    k32 = m.compile(dtype="float32")
+    assert k32.dtype == np.float32 and k32.theta.dtype == np.float32
+    X = flc2_inputs(100)
+    Y = k32.batch(X)
+    assert Y.dtype == np.float32
+    assert np.allclose(Y, k.batch(X), rtol=1e-5, atol=1e-5)
+    assert "np.float32" in k32.source and k32.path != k.path
+
+
+def test_polynomial_exp_error_bounds():
+    a = np.concatenate([np.linspace(-745, 709.7, 200001), [0.0, -0.0, 1e-300, -1e-300]])
+    got = np.array([pexp64(v) for v in a[::7]])
+    want = np.exp(a[::7])
+    ulp = np.spacing(np.maximum(want, 5e-324))
+    assert np.max(np.abs(got - want) / ulp) <= 2
+    for v, w in ((np.nan, np.nan), (-np.inf, 0.0), (np.inf, np.inf), (-800.0, 0.0), (710.5, np.inf)):
+        assert pexp64(v) == w or (math.isnan(w) and math.isnan(pexp64(v)))
+    b = np.linspace(-87, 88, 20001, dtype=np.float32)
+    got32 = np.array([pexp32(v) for v in b])
+    assert np.max(np.abs(got32 - np.exp(b.astype(float))) / np.exp(b.astype(float))) < 4e-7
+    assert math.isnan(pexp32(np.float32("nan"))) and pexp32(np.float32(-np.inf)) == 0
+
+
+def test_kernels_are_callable_from_numba_code(flc2):
+    from numba import njit
+
+    _, k = flc2
+    single, into = k.single_nb, k.evaluate_into_nb
+
+    @njit
+    def loop(X, theta, aux, W):
+        out = np.empty((X.shape[0], 2))
+        y = np.empty(2)
+        for i in range(X.shape[0]):
+            into(X[i], theta, aux, y, W)
+            out[i] = y
+        return out, single(X[0], theta)
+
+    X = flc2_inputs(20)
+    Y, y0 = loop(X, k.theta, k.aux, np.empty(k.workspace_size))
+    assert np.array_equal(Y, k.batch(X)) and np.array_equal(y0, Y[0])
+
+
+# ---------------------------------------------------------------- source and cache
+
+
+def test_source_is_deterministic_marked_and_free_of_parameter_values(flc2):
+    m, k = flc2
+    src = kernel_source(m.system())
+    assert src == k.source == kernel_source(fzc.load(RULES / "flc2.fz").system())
+    lines = (RULES / "flc2.fz").read_text().splitlines()
+    rule3 = next(i for i, ln in enumerate(lines, 1) if ln.startswith("  rule 3:"))
+    assert f"# fz:{rule3} rule 3" in src
+    assert "0.55" not in src and "450" not in src  # values live in theta, not in the code
+
+
+def test_cache_hit_and_atomic_shared_files(tmp_path, monkeypatch):
+    """A second process loads the machine code from the cache; new parameter values
+    make no new file; two processes compiling at once share one file."""
+    monkeypatch.setenv("FZC_CACHE_DIR", str(tmp_path))
+    src = tmp_path / "tiny.fz"
+    src.write_text(SMALL)
+    script = textwrap.dedent("""
+        import sys, numpy as np, fzc
+        k = fzc.load(sys.argv[1]).compile()
+        y = k(np.array([2.0, 0.5]))
+        hits = sum(f.stats.cache_hits.get(s, 0) for f, _ in k.signatures()[:4]
+                   for s in f.signatures)
+        print(repr(float(y[0])), hits)
+    """)
+    run = lambda path: subprocess.Popen([sys.executable, "-c", script, str(path)],
+                                        stdout=subprocess.PIPE, text=True, cwd=str(ROOT))
+    a, b = run(src), run(src)  # at once
+    out_a, out_b = a.communicate(timeout=300)[0].split(), b.communicate(timeout=300)[0].split()
+    assert a.returncode == 0 and b.returncode == 0 and out_a[0] == out_b[0]
+    files = sorted(p.name for p in tmp_path.glob("k_*.py"))
+    assert len(files) == 1 and not list(tmp_path.glob(".k_*"))  # no temporary left over
+    m = fzc.load(src)
+    (tmp_path / "tiny2.fz").write_text(m.write_back({"tiny.rule.2.z": 0.7, "tiny.x.lo.center": 3}))
+    c = run(tmp_path / "tiny2.fz")
+    out_c = c.communicate(timeout=300)[0].split()
+    assert int(out_c[1]) >= 2, out_c  # loaded, not compiled
+    assert sorted(p.name for p in tmp_path.glob("k_*.py")) == files
+
+
+def test_write_once_keeps_the_first_file(tmp_path):
+    path = tmp_path / "k_x.py"
+    threads = [threading.Thread(target=kernel_mod._write_once, args=(path, "x = 1\n"))
+               for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert path.read_text() == "x = 1\n" and [p.name for p in tmp_path.iterdir()] == ["k_x.py"]
+
+
+# ---------------------------------------------------------------- the command line
+
+
+def run_cli(*args):
+    return CliRunner().invoke(main, list(args), catch_exceptions=False)
+
+
+def test_compile_command_emits_source_and_writes_a_standalone_module(tmp_path):
+    src = tmp_path / "tiny.fz"
+    src.write_text(SMALL)
+    r = run_cli("compile", str(src), "--emit-source")
+    assert r.exit_code == 0, r.output
+    assert "def serial_nb(" in r.output and "# fz:9 rule 1" in r.output
+    out = tmp_path / "ship" / "tiny_kernel.py"
+    out.parent.mkdir()
+    r = run_cli("compile", str(src), "-o", str(out))
+    assert r.exit_code == 0, r.output
+    imports = [ln.split()[1] for ln in out.read_text().splitlines()
+               if ln.startswith(("import ", "from "))]
+    assert not [i for i in imports if i.startswith("fzc")]
+    probe = textwrap.dedent("""
+        import sys
+        sys.modules["fzc"] = None  # importing fzc now fails: the kernel must not need it
+        import numpy as np, tiny_kernel as k
+        X = np.array([[2.0, 0.5], [8.0, 0.1], [np.nan, 0.5], [1e6, 0.5]])
+        np.savez("out.npz", batch=k.batch(X), one=k.evaluate(X[0]),
+                 pop=k.population(X, np.stack([k.THETA, k.THETA * 1.1])), theta=k.THETA)
+    """)
+    env = {key: v for key, v in os.environ.items() if key != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(out.parent)  # the kernel's folder only, not the repository
+    p = subprocess.run([sys.executable, "-c", probe], cwd=str(out.parent), env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    got = np.load(out.parent / "out.npz")
+    k = fzc.load(src).compile()
+    X = np.array([[2.0, 0.5], [8.0, 0.1], [np.nan, 0.5], [1e6, 0.5]])
+    assert np.array_equal(got["theta"], k.theta)
+    assert np.array_equal(got["batch"], k.batch(X), equal_nan=True)
+    assert np.array_equal(got["one"], k(X[0]))
+    Theta = np.stack([k.theta, k.theta * 1.1])
+    assert np.array_equal(got["pop"], k.population(X, Theta), equal_nan=True)
+
+
+def test_compile_command_needs_one_system_for_o_and_emit_source(tmp_path):
+    two = str(GOLDEN / "parse" / "two_systems.fz")
+    r = run_cli("compile", two, "--emit-source")
+    assert r.exit_code == 1 and "name one" in r.output
+    r = run_cli("compile", two, str(RULES / "flc2.fz"), "-o", str(tmp_path / "k.py"))
+    assert r.exit_code == 1 and "one FILE" in r.output
+    r = run_cli("compile", two, "--system", "b", "--emit-source")
+    assert r.exit_code == 0 and "system b" in r.output
+    r = run_cli("compile", two)
+    assert r.exit_code == 0 and r.output.count("tunable parameters") == 2
+
+
+def test_eval_and_test_commands_run_on_compiled_kernels(tmp_path, monkeypatch):
+    calls = []
+    real = Kernel.batch
+    monkeypatch.setattr(Kernel, "batch", lambda self, *a, **kw: calls.append(1) or real(self, *a, **kw))
+    csv = tmp_path / "in.csv"
+    csv.write_text("x,y\n2,0.5\n8,0.1\n")
+    src = tmp_path / "tiny.fz"
+    src.write_text(SMALL)
+    r = run_cli("eval", str(src), "-i", str(csv))
+    assert r.exit_code == 0 and r.output.splitlines()[0] == "z" and calls
+    r = run_cli("test", str(GOLDEN / "parse" / "mamdani.fz"))
+    assert r.exit_code == 0, r.output

@@ -1,0 +1,297 @@
+"""Compiled kernels against the reference evaluator (fzc/compile/reference.py):
+every rule file, hand-written systems that use every construct, and random
+systems from a hypothesis strategy, on inputs in and out of range, NaN and
+infinities, and under several parameter vectors (population evaluation)."""
+
+import glob
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+import fzc
+from fzc.check import AND_NORMS, DEFUZZIFIERS, OR_NORMS
+from fzc.compile import ref_ops, templates
+from fzc.compile.kernel import load_source
+from fzc.compile.reference import Reference
+from fzc.params import apply
+
+from conftest import GOLDEN, RULES
+from fz_random import systems
+from kernel_checks import assert_matches, probe_inputs
+
+# the paper's controllers, and the golden files that add a Mamdani system and a
+# file of two systems (the others repeat the controllers' structures)
+RULE_FILES = sorted(glob.glob(str(RULES / "*.fz"))) + [
+    str(GOLDEN / "parse" / "mamdani.fz"), str(GOLDEN / "parse" / "two_systems.fz")]
+
+
+def check_module(m, rng, n=200, thetas=0, population=False):
+    """Every system of m: batch and single calls, then `thetas` other parameter
+    vectors (with_params: no new compile), through population() if asked."""
+    for s in m.systems:
+        k = m.compile(s.name)
+        X = probe_inputs(s, rng, n, k.theta)
+        ref = Reference(s)
+        assert_matches(s, k.batch(X), X, ref)
+        assert_matches(s, np.array([k(x) for x in X[:: max(1, n // 20)]]),
+                       X[:: max(1, n // 20)], ref)
+        if population:
+            check_population(m, s, k, X[:60], rng, thetas)
+        else:
+            for theta in perturbed(k, rng, thetas):
+                sp = apply(s, dict(zip(k.param_names, theta)))
+                assert_matches(sp, k.with_params(theta).batch(X[:60]), X[:60])
+
+
+def perturbed(k, rng, count):
+    """Parameter vectors around k.theta (each value moved by up to 20 %)."""
+    th = k.theta
+    return th * (1 + rng.uniform(-0.2, 0.2, (count, th.size))) + rng.normal(0, 0.01, (count, th.size))
+
+
+def check_population(m, s, k, X, rng, count):
+    """Row p of population(X, Theta) is the reference under parameter vector Theta[p]."""
+    Theta = perturbed(k, rng, count)
+    Y = k.population(X, Theta)
+    assert Y.shape == (count, X.shape[0], len(k.outputs))
+    for p in range(count):
+        sp = apply(s, dict(zip(k.param_names, Theta[p])))
+        assert_matches(sp, Y[p], X)
+
+
+@pytest.mark.parametrize("path", RULE_FILES, ids=lambda p: p.split("/")[-1])
+def test_rule_files_match_the_reference(path):
+    check_module(fzc.load(path), np.random.default_rng(1), n=300, thetas=2,
+                 population="flc2" in path)
+
+
+ALL_TERMS = """
+system terms: tsk 0
+  and: product
+  or: max
+  input x in [0, 10]
+    g = gauss(5, 2)
+    gn = gaussian(3, 1.5)
+    gp = gaussian_product(3, 1, 6, 2)
+    tri = triangle(1, 4, 8)
+    trap = trapezoid(0, 2, 5, 9)
+    bell = bell(5, 2, 2.5)
+    sig = sigmoid(5, 1.2)
+    sd = sigmoid_difference(2, 3, 2, 8)
+    sp = sigmoid_product(2, 3, 2, 8)
+    up = ramp(2, 7)
+    down = ramp(8, 3)
+    rect = rectangle(6, 2)
+    s = sshape(1, 6)
+    z = zshape(3, 9)
+    pi = pishape(1, 3, 6, 9)
+    spike = spike(5, 4)
+    cos = cosine(5, 6)
+    cc = concave(2, 7)
+    cd = concave(8, 3)
+    ell = semiellipse(2, 8)
+    bin = binary(5, 10)
+    bl = binary(5, 0)
+    dis = discrete(7, 0.2, 1, 0, 4, 1, 9, 0.5)
+  input y in [-5, 5]
+    clip: yes
+    near = gauss(0, 2)
+    far = triangle(2, 5, 8)
+  let d in [-10, 10] = x - y
+    pos = sigmoid(0, 2)
+  let C = x is g and (y is near or not d is pos)
+  output a in [0, 1]
+    default: 0.5
+    clip: no
+  output b in [0, 1]
+  rule 1: if x is g and y is near then a = 0.1, b = 0.9
+  rule 2: if x is very gn then a = 0.2
+  rule 3: if x is somewhat gp or y is far then a = 0.3
+  rule 4: if x is extremely tri then a = 0.4 with 0.5
+  rule 5: if x is seldom trap then b = 0.5
+  rule 6: if x is any bell and not y is far then a = 0.6
+  rule 7: if x is not sig then b = 0.7
+  rule 8: if x is sd and x is sp then a = 0.8
+  rule 9: if x is up or x is down then a = 0.9
+  rule 10: if x is rect and x is s then a = 1.0
+  rule 11: if x is z or x is pi then b = 1.1
+  rule 12: if x is spike and y is near and d is pos then a = 1.2
+  rule 13: if x is cos then a = 1.3
+  rule 14: if x is cc or x is cd then a = 1.4
+  rule 15: if x is ell then b = 1.5
+  rule 16: if x is bin or x is bl then a = 1.6
+  rule 17: if x is dis then a = 1.7
+  rule 18: if C then b = 1.8
+  rule 19: if not C and x is very not g then b = -0.5
+"""
+
+TSK1 = """
+system lin: tsk 1
+  and: min
+  or: probor
+  defuzzify: weighted_sum
+  domain dist in [0, 80] m
+    near = gauss(10, 12)
+    mid = spike(40, 30)
+    far = gaussian(70, 15)
+  input L1, L2, L3: dist
+  input v in [0, 2]
+    clip: yes
+    slow = ramp(1, 0)
+  let s in [0, 160] = L1 + L2
+    clip: yes
+    big = sigmoid(100, 0.1)
+  output t in [-90, 90]
+    default: 0
+    bias = constant(5)
+    lin = linear(1, 0.5, -0.25, 0.1, 2)
+  output u in [-1, 1]
+    clip: no
+  block right(x1 = L1, x2 = L2)
+    rule 1: if x1 is near and x2 is mid then t = 20 - 2*x1 + 0.5*x2, u = x1 - s
+    rule 2: if x1 is far or x2 is near then t is lin with 0.8
+  block left = mirror right(x1 = L3, x2 = L2), negate t
+  rule 3: if s is big and v is slow then t is bias, u = 0.25
+  rule 4: if L3 is mid and L3 is near and L1 is far then t = -1 + v
+"""
+
+CLASSIFY = """
+system pick: classify
+  and: hamacher_product
+  or: einstein_sum
+  aggregation: {aggregation}
+  classify: {mode}
+  input a in [0, 1]
+    lo = triangle(0, 0, 0.6)
+    hi = triangle(0.4, 1, 1)
+  input b in [0, 1]
+    lo = gauss(0, 0.4)
+    hi = gauss(1, 0.4)
+  let E = a is hi and b is hi
+  output c: left | mid | right
+    default: 1
+  rule 1: if a is lo and b is lo then c is left
+  rule 2: if E then c is right
+  rule 3: if a is hi or b is lo then c is mid with 0.7
+  rule 4: if not E and b is very hi then c is right
+"""
+
+
+def mamdani(i):
+    """A Mamdani system whose norms, implication, aggregation and defuzzifier
+    depend on i: i in range(5) covers every defuzzifier (every norm's formula:
+    test_norms_and_hedges_are_the_reference_formulas)."""
+    mfz = DEFUZZIFIERS["mamdani"]
+    return f"""
+system m{i}: mamdani
+  and: {AND_NORMS[i % 7]}
+  or: {OR_NORMS[i]}
+  implication: {AND_NORMS[(i + 3) % 7]}
+  aggregation: {OR_NORMS[(i + 4) % 9]}
+  defuzzify: {mfz[i % 5]}
+  resolution: {40 + i}
+  input x in [0, 10]
+    lo = trapezoid(0, 0, 2, 5)
+    mid = gauss(5, 2)
+    hi = sigmoid(6, 1.5)
+  input y in [-1, 1]
+    neg = ramp(0, -1)
+    pos = gaussian_product(0.2, 0.2, 0.6, 0.3)
+  output z in [0, 100]
+    default: -1
+    small = triangle(0, 10, 40)
+    medium = trapezoid(20, 40, 60, 80)
+    large = gauss(85, 10)
+    top = rectangle(90, 100)
+  rule 1: if x is lo and y is neg then z is small
+  rule 2: if x is mid or y is pos then z is very medium with 0.8
+  rule 3: if x is hi and not y is neg then z is large
+  rule 4: if x is extremely hi or y is somewhat pos then z is somewhat top
+  rule 5: if x is lo and x is mid then z is not small with 0.3
+"""
+
+
+CONSTRUCTS = {"terms": ALL_TERMS, "tsk1": TSK1,
+              "winner": CLASSIFY.format(aggregation="probor", mode="winner"),
+              "weighted": CLASSIFY.format(aggregation="bounded_sum", mode="weighted"),
+              **{f"mamdani{i}": mamdani(i) for i in range(5)}}
+
+
+@pytest.mark.parametrize("name", sorted(CONSTRUCTS))
+def test_every_construct_matches_the_reference(name):
+    m = fzc.load_text(CONSTRUCTS[name], f"{name}.fz")
+    check_module(m, np.random.default_rng(7), n=300, thetas=2, population=name == "tsk1")
+
+
+def test_zero_widths_are_the_limit():
+    """A zero width is 1 at the centre and 0 elsewhere, like the reference.
+    (Not tested: 0 < |x - c| < 1e-154, where the reference's (x - c)^2 / 0 is
+    0 / 0 = NaN and the kernel gives the limit 0.)"""
+    m = fzc.load_text(ALL_TERMS)
+    k = m.compile()
+    th = k.theta
+    for name in ("terms.x.g.width", "terms.x.gn.sd", "terms.x.spike.width", "terms.x.bell.width",
+                 "terms.x.cos.width", "terms.y.near.width"):
+        th[k.param_names.index(name)] = 0.0
+    s = apply(m.system(), dict(zip(k.param_names, th)))
+    X = np.array([[5.0, 0.0], [3.0, 0.0], [5.0 + 1e-12, 1e-100], [4.0, 1.0], [np.nan, 0.0]])
+    assert_matches(s, k.with_params(th).batch(X), X)
+
+
+@settings(max_examples=6, deadline=None, derandomize=True, database=None,
+          suppress_health_check=list(HealthCheck))
+@given(systems())
+def test_random_systems_match_the_reference(text):
+    m = fzc.load_text(text, "random.fz")
+    check_module(m, np.random.default_rng(3), n=150, thetas=2)
+
+
+def test_float32_kernels_stay_within_their_bound():
+    """float32: |y32 - y64| <= 1e-5 (|y64| + range width) for inputs in range."""
+    rng = np.random.default_rng(5)
+    for path in (str(RULES / "flc2.fz"), str(GOLDEN / "parse" / "mamdani.fz")):
+        m = fzc.load(path)
+        for s in m.systems:
+            k64, k32 = m.compile(s.name), m.compile(s.name, dtype="float32")
+            X = probe_inputs(s, rng, 400)[:100]  # the in-range rows
+            Y32, Y64 = k32.batch(X), k64.batch(X)
+            assert Y32.dtype == np.float32
+            width = np.array([1.0 if o.classes else o.range.hi.value - o.range.lo.value
+                              for o in s.outputs])
+            assert np.all(np.isnan(Y32) == np.isnan(Y64))
+            assert np.nanmax(np.abs(Y32 - Y64) / (np.abs(Y64) + width)) <= 1e-5
+            assert np.allclose(k32(X[0].astype(np.float32)), Y32[0], rtol=1e-6)
+
+
+def test_norms_and_hedges_are_the_reference_formulas():
+    """Every norm and hedge template, on a grid of degrees with 0, 1, 1/2 and NaN,
+    against ref_ops (one generated module: one compile)."""
+    lines = ["import math", "import numpy as np", "from numba import njit", ""]
+    names = []
+    for kind, table in (("and", ref_ops.AND_NORMS), ("or", ref_ops.OR_NORMS)):
+        for name in table:
+            b = templates.Body(repr, "        ", [0])
+            expr = templates.norm(kind, name, b, "x", "y")
+            lines += ["@njit(cache=True, error_model='numpy')", f"def {kind}_{name}(a, c, out):",
+                      "    for i in range(a.shape[0]):", "        x = a[i]", "        y = c[i]"]
+            lines += b.lines + [f"        out[i] = {expr}", ""]
+            names.append((f"{kind}_{name}", table[name]))
+    for h in ref_ops.HEDGES:
+        b = templates.Body(repr, "        ", [0])
+        expr = templates.hedge(h, b, "x")
+        lines += ["@njit(cache=True, error_model='numpy')", f"def hedge_{h}(a, c, out):",
+                  "    for i in range(a.shape[0]):", "        x = a[i]"]
+        lines += b.lines + [f"        out[i] = {expr}", ""]
+        names.append((f"hedge_{h}", lambda a, c, f=ref_ops.HEDGES[h]: f(a)))
+    mod = load_source("\n".join(lines))
+    grid = np.array([0.0, 1.0, 0.5, 0.25, 0.75, 1e-9, 1 - 1e-9, 0.3, 0.7, np.nan])
+    a, c = (v.ravel() for v in np.meshgrid(grid, grid))
+    rng = np.random.default_rng(0)
+    a, c = np.concatenate([a, rng.random(500)]), np.concatenate([c, rng.random(500)])
+    for name, want in names:
+        out = np.empty_like(a)
+        getattr(mod, name)(a, c, out)
+        with np.errstate(all="ignore"):
+            expected = want(a, c)
+        assert np.allclose(out, expected, rtol=1e-15, atol=1e-15, equal_nan=True), name
