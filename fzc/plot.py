@@ -1,0 +1,168 @@
+"""Figures, headless (matplotlib's Agg canvas; pyplot and its global state are
+never touched): the membership functions of a rule file's inputs (the
+paper's Figs 11-12) and a world with its trajectories (Figs 8-10).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from .errors import Diagnostic, FzError
+
+
+def _figure(w: float, h: float):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(w, h), dpi=110)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig, path) -> None:
+    try:
+        import io
+
+        from .cliutil import write_atomic
+
+        buf = io.BytesIO()
+        fig.savefig(buf, format=Path(str(path)).suffix.lstrip(".").lower() or "png")
+        write_atomic(Path(str(path)), buf.getvalue())
+    except (OSError, ValueError) as e:
+        raise FzError(Diagnostic(f"cannot write the figure: {e}", str(path)))
+
+
+# ---------------------------------------------------------------- memberships
+
+def _input_panels(system):
+    """(title, range, unit, terms) for each input declaration with terms; inputs
+    that share a domain share one panel (their terms are one set)."""
+    domains = {d.name: d for d in system.domains}
+    panels, seen = [], set()
+    for decl in system.input_decls:
+        if decl.domain is not None:
+            d = domains[decl.domain]
+            names = [n for n in decl.names]
+            key = ("domain", d.name)
+            title = f"{', '.join(names)} ({d.name})"
+            rng, unit, terms = d.range, d.unit, d.terms
+        else:
+            key = ("input", decl.names)
+            title = ", ".join(decl.names)
+            rng, unit, terms = decl.range, decl.unit, decl.terms
+        if key in seen or not terms:
+            continue
+        seen.add(key)
+        panels.append((title, (rng.lo.value, rng.hi.value), unit, terms))
+    return panels
+
+
+def plot_memberships(module, path) -> int:
+    """Draw every input's terms (one panel per input or shared domain) into path;
+    returns the number of panels."""
+    from .terms import membership
+
+    panels = [(s.name, p) for s in module.systems for p in _input_panels(s)]
+    if not panels:
+        raise FzError(Diagnostic("nothing to plot: no inputs with terms", module.path))
+    cols = 2 if len(panels) > 1 else 1
+    rows = math.ceil(len(panels) / cols)
+    fig = _figure(6.0 * cols, 2.6 * rows)
+    for i, (sname, (title, (lo, hi), unit, terms)) in enumerate(panels):
+        ax = fig.add_subplot(rows, cols, i + 1)
+        x = np.linspace(lo, hi, 600)
+        same = {}  # terms with equal parameters are one curve, labelled with all names
+        for t in terms:
+            same.setdefault((t.kind, tuple(float(getattr(a, "value", a)) for a in t.args)),
+                            []).append(t.name)
+        for (kind, args), names in same.items():
+            try:
+                y = membership(kind, x, args)
+            except (NotImplementedError, ValueError):
+                continue
+            line, = ax.plot(x, y, lw=1.4)
+            k = int(np.nanargmax(y)) if np.any(np.isfinite(y)) else 0
+            ax.annotate(", ".join(names), (x[k], y[k]), xytext=(0, 3),
+                        textcoords="offset points", ha="center", fontsize=7,
+                        color=line.get_color())
+        ax.set_xlim(lo, hi)
+        ax.set_ylim(0, 1.12)
+        ax.set_title(f"{sname}: {title}", fontsize=9)
+        ax.set_xlabel(unit or "", fontsize=8)
+        ax.tick_params(labelsize=7)
+    fig.tight_layout()
+    _save(fig, path)
+    return len(panels)
+
+
+# ---------------------------------------------------------------- worlds
+
+def _draw_obstacles(ax, world) -> None:
+    from matplotlib.patches import Circle, Polygon
+
+    for ob in world.obstacles:
+        moving = ob.motion is not None
+        style = dict(facecolor="0.55" if not moving else "0.8", edgecolor="0.25", lw=0.8,
+                     hatch="//" if moving else None, zorder=2)
+        if ob.kind == "polygon":
+            ax.add_patch(Polygon(ob.points, closed=True, **style))
+        elif ob.kind == "circle":
+            ax.add_patch(Circle(ob.center, ob.radius, **style))
+        else:
+            (ax_, ay_), (bx_, by_) = ob.points
+            ax.plot([ax_, bx_], [ay_, by_], color="0.25", lw=2, zorder=2)
+        if moving and ob.motion.waypoints:
+            loop = [ob.reference, *ob.motion.waypoints, ob.reference]
+            ax.plot(*zip(*loop), ls=":", color="0.4", lw=0.8, zorder=2)
+
+
+def plot_world(world, result=None, path=None, title: Optional[str] = None) -> None:
+    """The map (walls, obstacles as drawn at step 0, target and d_miss circle,
+    starts) and, given an EpisodeResult with records, every robot's path: a
+    dot where it arrived, a cross where it was when the episode ended."""
+    from matplotlib.patches import Circle, Rectangle
+
+    W, H = world.size
+    fig = _figure(7.0, 7.0 * H / W if W else 7.0)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.add_patch(Rectangle((0, 0), W, H, fill=False, lw=1.5, edgecolor="k"))
+    _draw_obstacles(ax, world)
+    sc = world.scenario
+    targets = [sc.target] + [p for _, p in sc.retarget]
+    for k, (tx, ty) in enumerate(targets):
+        ax.add_patch(Circle((tx, ty), sc.d_miss, fill=False, ls="--", edgecolor="tab:red"))
+        ax.plot(tx, ty, marker="*", ms=14 if k == 0 else 10, color="tab:red", zorder=5)
+    colours = [f"C{i % 10}" for i in range(len(sc.starts))]
+    for i, (x, y, h) in enumerate(sc.starts):
+        ax.plot(x, y, marker=(3, 0, math.degrees(h) - 90), ms=6, color=colours[i], zorder=4)
+    if result is not None:
+        for i, r in enumerate(result.robots):
+            if r.trajectory is None:
+                continue
+            tr = r.trajectory
+            ax.plot(tr[:, 0], tr[:, 1], lw=1.0, color=colours[i], zorder=3)
+            ax.plot(tr[-1, 0], tr[-1, 1], marker="o" if r.arrived_step is not None else "x",
+                    ms=4, color=colours[i], zorder=4)
+    ax.set_xlim(-0.02 * W, 1.02 * W)
+    ax.set_ylim(-0.02 * H, 1.02 * H)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    if title is None:
+        title = world.name
+        if result is not None:
+            k = sum(a is not None for a in result.arrivals)
+            title += f": {k}/{len(result.robots)} arrived"
+            if result.all_arrived:
+                title += (f", spread {result.arrival_spread:.2f}, "
+                          f"completion {result.completion_step:.1f} steps")
+            title += f", {sum(r.collisions for r in result.robots)} collisions"
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    if path is not None:
+        _save(fig, path)
+    return fig

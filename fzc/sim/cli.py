@@ -1,0 +1,95 @@
+"""`fzc sim` and `fzc plot`, as plain click commands (fzc/cli.py attaches them).
+
+`fzc sim` exits 0 whenever the simulation ran, whatever its outcome (robots
+that do not arrive are a result); 1 for bad input (a bad world, bad rules, an
+unwritable output), printed as `path:line: error: ...`; 2 for bad usage
+(click's own); 3 for an internal error, in one line (FZC_DEBUG=1 shows the
+traceback).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..cliutil import guarded, write_atomic
+from ..errors import Diagnostic, FzError
+
+
+def default_rules(world_path: str) -> Path:
+    """rules/trained if it exists, else rules/ (in the current folder, else beside
+    the world's folder: worlds/ and rules/ are siblings in the repository)."""
+    from .scenario import FILES
+
+    bases = [Path.cwd(), Path(world_path).resolve().parent.parent]
+    for base in bases:
+        for d in (base / "rules" / "trained", base / "rules"):
+            if all((d / f).is_file() for f in FILES):
+                return d
+    raise FzError(Diagnostic("no rules folder with flc1_avoid.fz, flc1_select.fz and "
+                             "flc2.fz found (rules/trained, rules/): give --rules DIR",
+                             world_path))
+
+
+def _write(path: str, text: str) -> None:
+    try:
+        write_atomic(Path(path), text)
+    except OSError as e:
+        raise FzError(Diagnostic(f"cannot write: {e.strerror or e}", path))
+
+
+@click.command()
+@click.argument("world", type=click.Path(dir_okay=False))
+@click.option("--rules", "rules_dir", type=click.Path(file_okay=False), default=None,
+              help="folder with flc1_avoid.fz, flc1_select.fz, flc2.fz "
+                   "(default: rules/trained if it exists, else rules/)")
+@click.option("--robots", type=int, default=None, help="use the first N starts")
+@click.option("--switch", type=click.Choice(["fuzzy", "handcoded"]), default="fuzzy",
+              show_default=True, help="FLC1's behaviour selector, or Fig 8's hand-coded switch")
+@click.option("--no-coordination", is_flag=True, help="FLC2 off: every robot at nominal speed")
+@click.option("--json", "json_out", type=click.Path(dir_okay=False), default=None,
+              help="write the episode (trajectories, scans, speeds) as JSON")
+@click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
+              help="draw the map and the trajectories (PNG)")
+@click.option("--seed", type=int, default=None, help="replace [world] seed (clutter, noise)")
+@guarded(1)
+def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed):
+    """Run WORLD.toml with the paper's control stack; print per-robot results."""
+    from .scenario import Controllers, Options, run_episode
+    from .world import load_world
+
+    if seed is not None and seed < 0:
+        raise FzError(Diagnostic(f"--seed must be >= 0, got {seed}", world))
+    w = load_world(world, seed=seed)
+    if robots is not None:
+        w = w.with_robots(robots)
+    rdir = Path(rules_dir) if rules_dir else default_rules(world)
+    ctl = Controllers.from_dir(rdir)
+    opts = Options(switch=switch, coordination=not no_coordination)
+    res = run_episode(w, ctl, opts, record=bool(json_out or plot_out))
+    click.echo(f"{w.name}: {w.n_robots} robots, rules {rdir}, switch {switch}, "
+               f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}")
+    click.echo(res.summary())
+    if json_out:
+        _write(json_out, res.dumps())
+    if plot_out:
+        from ..plot import plot_world
+
+        plot_world(w, res, plot_out)
+
+
+@click.command(name="plot")
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
+              help="PNG to write (default: FILE with .png)")
+@guarded(1)
+def plot(file, output):
+    """Draw each input's membership functions of a rule file (Figs 11-12)."""
+    from ..module import load
+    from ..plot import plot_memberships
+
+    m = load(file)
+    out = output or str(Path(file).with_suffix(".png"))
+    n = plot_memberships(m, out)
+    click.echo(f"{out}: {n} panel{'s' * (n != 1)}")

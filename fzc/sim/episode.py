@@ -1,0 +1,247 @@
+"""The compiled episode: the paper's two-layer control stack stepping every robot.
+
+This file is a template. The fuzzy kernels are bound as module globals
+(`avoid_eval`, ...): numba freezes global dispatchers into the caller and
+caches the result, which it cannot do for dispatchers passed as arguments
+(they make "dynamic globals"). fzc/sim/scenario.py writes a copy of this text
+with the bindings of three compiled kernels, keyed by the kernels and by the
+source of every fzc/sim module, and imports it: so tuning (new theta arrays)
+never recompiles, and an edited simulator never runs stale machine code.
+Imported as it is, the module binds nothing and must not be called.
+
+One step, all robots seeing the poses of the step's start:
+  1. sense: lidar at each pose (robot_contacts / collisions counted at poses
+     1..T_i, the results of the moves; the start is checked by the loader);
+  2. stop rule (phase 1): any clearance min(L) - radius <= stop_clear ends it;
+  3. FLC2 (if on): rank, (alpha_1, alpha_n), eq 3, heading offsets eqs 4-5;
+  4. per robot: the switch (fuzzy selector, hand-coded, avoid-only,
+     seek-only) picks seek (turn toward theta_tgt, or theta_adj with FLC2) or
+     avoid (the avoidance controller's heading change, degrees -> radians);
+  5. move (robots.step), arrival by interpolation, leave the map.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from fzc.sim import baseline, coordinator, lidar, robots
+
+# -- bindings: scenario.py replaces this block in the generated copy --
+avoid_eval = avoid_prep = select_eval = select_prep = flc2_eval = flc2_prep = None
+AVOID_W = SELECT_W = FLC2_W = 1
+# -- end of bindings --
+
+_nb = njit(cache=True, error_model="numpy")
+
+FUZZY, HANDCODED, AVOID_ONLY, SEEK_ONLY = 0, 1, 2, 3
+# behaviour codes in the record
+B_AVOID, B_SEEK, B_AVOID_MIRRORED = 0, 1, 2
+# per-robot result columns: floats, ints
+F_ARRIVAL, F_FINAL_DIST, F_PATH, F_L7DEV, F_MIN_CLEAR, N_F = 0, 1, 2, 3, 4, 5
+I_COLLISIONS, I_CONTACTS, I_STEPS, I_SCANS, N_I = 0, 1, 2, 3, 4
+
+
+@_nb
+def _count_pose(w, t, i, X, Y, H, active, u, L, resf, resi):
+    """Collision and contact counts of robot i's pose against the world at step t."""
+    c, near = lidar.sense(w, t, X[i], Y[i], H[i], i, X, Y, active, u, L)
+    if c < w.radius:
+        resi[i, I_COLLISIONS] += 1
+    if near < 2.0 * w.radius:
+        resi[i, I_CONTACTS] += 1
+    if c < resf[i, F_MIN_CLEAR]:
+        resf[i, F_MIN_CLEAR] = c
+
+
+@_nb
+def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_rec, beh_rec):
+    n = w.starts.shape[0]
+    S = w.sectors
+    T = w.max_steps
+    record = traj.shape[0] > 0
+    noisy = w.noise.shape[0] > 0
+    coord = o.coordination
+    X = w.starts[:, 0].copy()
+    Y = w.starts[:, 1].copy()
+    H = w.starts[:, 2].copy()
+    active = np.ones(n, np.bool_)
+    v = np.full(n, w.v0)
+    alpha = np.ones(n)
+    adj = np.zeros(n)
+    D = np.empty(n)
+    brg = np.empty(n)
+    turn = np.empty(n)
+    spd = np.empty(n)
+    beh = np.zeros(n, np.int64)
+    order = np.empty(n, np.int64)
+    L = np.empty((n, S))
+    Ls = np.empty(S)
+    u = np.empty((S + 1, 2))
+    xa = np.empty(S)
+    xs = np.empty(S + 2)
+    x2 = np.empty(5)
+    out1 = np.empty(1)
+    out2 = np.empty(2)
+    WA = np.empty(AVOID_W)
+    WS = np.empty(SELECT_W)
+    W2 = np.empty(FLC2_W)
+    left = np.zeros(n, np.bool_)  # arrived in this step
+    resf[:, :] = 0.0
+    resi[:, :] = 0
+    resf[:, F_ARRIVAL] = np.nan
+    resf[:, F_MIN_CLEAR] = np.inf
+    n_active = n
+    for i in range(n):
+        if record:
+            traj[0, i, 0], traj[0, i, 1], traj[0, i, 2] = X[i], Y[i], H[i]
+        if robots.crossing(X[i], Y[i], X[i], Y[i], w.targets[0, 0], w.targets[0, 1],
+                           w.d_miss) == 0.0:
+            active[i] = False
+            n_active -= 1
+            resf[i, F_ARRIVAL] = 0.0
+            resf[i, F_FINAL_DIST] = math.sqrt((X[i] - w.targets[0, 0]) ** 2
+                                              + (Y[i] - w.targets[0, 1]) ** 2)
+    t = 0
+    stopped = False
+    while t < T and n_active > 0:
+        tx, ty = w.targets[t, 0], w.targets[t, 1]
+        # 1. sense
+        for i in range(n):
+            if not active[i]:
+                continue
+            c, near = lidar.sense(w, t, X[i], Y[i], H[i], i, X, Y, active, u, L[i])
+            if noisy:
+                for j in range(S):
+                    L[i, j] = min(w.lidar_range, max(0.0, L[i, j] + w.noise[t, i, j]))
+            if t > 0:
+                if c < w.radius:
+                    resi[i, I_COLLISIONS] += 1
+                if near < 2.0 * w.radius:
+                    resi[i, I_CONTACTS] += 1
+            if c < resf[i, F_MIN_CLEAR]:
+                resf[i, F_MIN_CLEAR] = c
+        # 2. stop rule
+        if o.stop_clear == o.stop_clear:
+            for i in range(n):
+                if active[i] and L[i].min() - w.radius <= o.stop_clear:
+                    stopped = True
+            if stopped:
+                break
+        for i in range(n):
+            if active[i]:
+                brg[i], D[i] = robots.bearing(X[i], Y[i], H[i], tx, ty)
+                resi[i, I_SCANS] += 1
+                if o.d_bf == o.d_bf:
+                    resf[i, F_L7DEV] += abs(L[i, S - 1] - o.d_bf)
+                if record:
+                    for j in range(S):
+                        scan[t, i, j] = L[i, j]
+        # 3. coordination
+        if coord:
+            m = coordinator.rank(D, active, order)
+            coordinator.inputs(D, v, order, m, x2)
+            flc2_eval(x2, th2, aux2, out2, W2)
+            coordinator.factors(out2[0], out2[1], D, order, m, o.theta_max_adj, o.adj_sign,
+                                alpha, adj)
+        # 4. behaviour and control
+        for i in range(n):
+            if not active[i]:
+                continue
+            seek = True
+            mirrored = False
+            if o.switch == FUZZY:
+                xs[0] = brg[i] / math.pi
+                for j in range(S):
+                    xs[j + 1] = L[i, j]
+                xs[S + 1] = D[i]
+                select_eval(xs, thS, auxS, out1, WS)
+                seek = not (out1[0] < 0.5)  # 0 avoid, 1 seek; NaN (nothing fired): seek
+            elif o.switch == HANDCODED:
+                av, mirrored = baseline.decide(L[i], D[i], o.switch_dist)
+                seek = not av
+            elif o.switch == AVOID_ONLY:
+                seek = False
+            if seek:
+                turn[i] = brg[i] + adj[i] if coord else brg[i]
+                beh[i] = B_SEEK
+            else:
+                if mirrored:
+                    baseline.mirror(L[i], xa)
+                else:
+                    for j in range(S):
+                        xa[j] = L[i, j]
+                avoid_eval(xa, thA, auxA, out1, WA)
+                turn[i] = -out1[0] * o.avoid_scale if mirrored else out1[0] * o.avoid_scale
+                beh[i] = B_AVOID_MIRRORED if mirrored else B_AVOID
+            spd[i] = alpha[i] * w.v0 if coord else w.v0
+        # 5. move and arrive
+        any_left = False
+        for i in range(n):
+            left[i] = False
+            if not active[i]:
+                continue
+            x1, y1, h1, ds = robots.step(X[i], Y[i], H[i], turn[i], spd[i], w.dt, w.max_turn)
+            s = robots.crossing(X[i], Y[i], x1, y1, tx, ty, w.d_miss)
+            if s >= 0.0:
+                x1 = X[i] + s * (x1 - X[i])
+                y1 = Y[i] + s * (y1 - Y[i])
+                ds *= s
+                resf[i, F_ARRIVAL] = t + s
+                resf[i, F_FINAL_DIST] = math.sqrt((x1 - tx) ** 2 + (y1 - ty) ** 2)
+                left[i] = True
+                any_left = True
+            X[i], Y[i], H[i] = x1, y1, h1
+            v[i] = spd[i]
+            resf[i, F_PATH] += ds
+            resi[i, I_STEPS] = t + 1
+            if record:
+                traj[t + 1, i, 0], traj[t + 1, i, 1], traj[t + 1, i, 2] = x1, y1, h1
+                spd_rec[t, i] = spd[i]
+                beh_rec[t, i] = beh[i]
+        if any_left:
+            for i in range(n):
+                if left[i]:
+                    active[i] = False
+                    n_active -= 1
+            for i in range(n):  # the crossing pose, against the world after the step
+                if left[i]:
+                    _count_pose(w, t + 1, i, X, Y, H, active, u, Ls, resf, resi)
+        t += 1
+    if not stopped:
+        for i in range(n):  # the last pose of robots still on the map
+            if active[i]:
+                _count_pose(w, t, i, X, Y, H, active, u, Ls, resf, resi)
+    for i in range(n):  # final distance of those that did not arrive
+        if active[i]:
+            resf[i, F_FINAL_DIST] = math.sqrt((X[i] - w.targets[t, 0]) ** 2
+                                              + (Y[i] - w.targets[t, 1]) ** 2)
+    return t
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def population(w, o, ThA, ThS, Th2, resf, resi, steps, traj, scan, spd_rec, beh_rec):
+    """Episode p under (ThA[p], ThS[p], Th2[p]) into resf[p], resi[p], steps[p]
+    (and the records [p] when their time axis is not empty), candidates spread
+    over the cores one at a time (each is serial: results do not depend on the
+    number of threads). Call it with numba's parallel chunk size set to 1
+    (scenario.py does) so threads take candidates one by one: episodes differ
+    in length. (Setting it in here would make the function uncachable.)"""
+    for p in prange(ThA.shape[0]):
+        auxA = avoid_prep(ThA[p])
+        auxS = select_prep(ThS[p])
+        aux2 = flc2_prep(Th2[p])
+        steps[p] = _episode(w, o, ThA[p], auxA, ThS[p], auxS, Th2[p], aux2, resf[p], resi[p],
+                            traj[p], scan[p], spd_rec[p], beh_rec[p])
+
+
+@_nb
+def serial(w, o, ThA, ThS, Th2, resf, resi, steps, traj, scan, spd_rec, beh_rec):
+    """population, on this thread alone: for a single episode, where starting
+    the thread pool would cost more than it gives."""
+    for p in range(ThA.shape[0]):
+        auxA = avoid_prep(ThA[p])
+        auxS = select_prep(ThS[p])
+        aux2 = flc2_prep(Th2[p])
+        steps[p] = _episode(w, o, ThA[p], auxA, ThS[p], auxS, Th2[p], aux2, resf[p], resi[p],
+                            traj[p], scan[p], spd_rec[p], beh_rec[p])

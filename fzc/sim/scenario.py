@@ -1,0 +1,226 @@
+"""Running episodes: the three controllers bound into the compiled episode,
+one episode with records (`run_episode`), or a population of parameter
+vectors in one call (`run_population`, the tuner's entry point).
+
+`Controllers` checks the kernels' interfaces (names and order of inputs and
+outputs) and writes the bound copy of fzc/sim/episode.py (see its docstring)
+through the kernel cache, so it is compiled once per rule structure and
+machine and loaded from the cache afterwards.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Optional
+
+import numpy as np
+
+from ..errors import Diagnostic, FzError
+from .arrays import Opts
+
+AVOID_IO = (tuple(f"L{i}" for i in range(1, 8)), ("theta",))
+SELECT_IO = (("theta_tgt",) + tuple(f"L{i}" for i in range(1, 8)) + ("d_tgt",), ("behaviour",))
+FLC2_IO = (("D1", "Dn", "v1", "vn", "dD"), ("alpha1", "alphan"))
+FILES = ("flc1_avoid.fz", "flc1_select.fz", "flc2.fz")
+ROLES = ("avoid", "select", "flc2")
+SWITCHES = {"fuzzy": 0, "handcoded": 1, "avoid": 2, "seek": 3}
+_SIM_MODULES = ("episode", "lidar", "robots", "coordinator", "baseline")
+_BIND_START = "# -- bindings: scenario.py replaces this block in the generated copy --"
+_BIND_END = "# -- end of bindings --"
+
+
+@dataclass(frozen=True)
+class Options:
+    """How an episode runs (the paper's choices are the defaults).
+
+    switch: "fuzzy" (FLC1's behaviour selector), "handcoded" (Fig 8's
+    baseline), "avoid" (the avoidance controller alone: phase 1) or "seek".
+    coordination: FLC2 on. theta_max_adj (deg) and adj_sign: eqs 4-5.
+    switch_dist (m): the hand-coded switch's threshold. stop_on_clearance:
+    end the episode when a robot's min(L) - radius <= this (phase 1: 0.1).
+    d_bf: accumulate |L_last - d_bf| per scan (phase 1's f1; None: off).
+    """
+
+    switch: str = "fuzzy"
+    coordination: bool = True
+    theta_max_adj: float = 30.0
+    adj_sign: int = 1
+    switch_dist: float = 20.0
+    stop_on_clearance: Optional[float] = None
+    d_bf: Optional[float] = None
+
+    def numbers(self, avoid_scale: float) -> Opts:
+        if self.switch not in SWITCHES:
+            raise FzError(f"switch is one of {', '.join(SWITCHES)}, not {self.switch!r}")
+        if self.adj_sign not in (1, -1):
+            raise FzError(f"adj_sign is 1 or -1, not {self.adj_sign!r}")
+        nan = math.nan
+        return Opts(switch=SWITCHES[self.switch], coordination=bool(self.coordination),
+                    theta_max_adj=math.radians(self.theta_max_adj),
+                    adj_sign=float(self.adj_sign), switch_dist=float(self.switch_dist),
+                    stop_clear=nan if self.stop_on_clearance is None
+                    else float(self.stop_on_clearance),
+                    d_bf=nan if self.d_bf is None else float(self.d_bf),
+                    avoid_scale=float(avoid_scale))
+
+
+def _sim_hash() -> str:
+    import numba
+
+    h = hashlib.sha256(numba.__version__.encode())
+    here = Path(__file__).parent
+    for m in _SIM_MODULES:
+        h.update((here / f"{m}.py").read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _module_of(k):
+    name = k.evaluate_into_nb.py_func.__module__
+    return name, sys.modules[name]
+
+
+class Controllers:
+    """The three kernels (avoid, select, flc2) bound into the compiled episode.
+
+    avoid_unit: the unit of the avoidance controller's output ("deg" or "rad").
+    """
+
+    def __init__(self, avoid, select, flc2, avoid_unit: str = "deg", names=("", "", "")):
+        self.kernels = (avoid, select, flc2)
+        for k, io, role, where in zip(self.kernels, (AVOID_IO, SELECT_IO, FLC2_IO), ROLES, names):
+            label = where or role
+            if np.dtype(getattr(k, "dtype", None) or "float64") != np.float64:
+                raise FzError(f"{label}: the simulator needs float64 kernels")
+            if not hasattr(k, "evaluate_into_nb"):
+                raise FzError(f"{label}: the simulator needs a compiled (numba) kernel")
+            if tuple(k.inputs) != io[0] or tuple(k.outputs) != io[1]:
+                raise FzError(Diagnostic(
+                    f"system {k.system}: the simulator's {role} controller takes inputs "
+                    f"{', '.join(io[0])} and gives {', '.join(io[1])} (in this order); this "
+                    f"one takes {', '.join(k.inputs)} and gives {', '.join(k.outputs)}",
+                    where or "<controllers>"))
+        if avoid_unit not in ("deg", "rad"):
+            raise FzError(f"the avoidance controller's output unit is deg or rad, "
+                          f"not {avoid_unit!r}")
+        self.avoid_scale = math.pi / 180.0 if avoid_unit == "deg" else 1.0
+        self.episode = self._bind()
+
+    @classmethod
+    def from_dir(cls, rules_dir) -> "Controllers":
+        """flc1_avoid.fz, flc1_select.fz and flc2.fz of a folder, compiled."""
+        from ..module import load
+
+        d = Path(rules_dir)
+        mods = [load(d / f) for f in FILES]
+        ks = [m.compile() for m in mods]
+        unit = mods[0].system().outputs[0].unit or "deg"
+        return cls(*ks, avoid_unit=unit, names=tuple(str(d / f) for f in FILES))
+
+    def _bind(self):
+        from ..compile.kernel import load_source
+        from . import episode
+
+        template = Path(episode.__file__).read_text(encoding="utf-8")
+        a, b = template.index(_BIND_START), template.index(_BIND_END) + len(_BIND_END)
+        lines = [f"# generated by fzc.sim.scenario from fzc/sim/episode.py; sim {_sim_hash()}",
+                 "import sys as _sys"]
+        for role, k in zip(ROLES, self.kernels):
+            name, _ = _module_of(k)
+            lines += [f"_{role} = _sys.modules[{name!r}]",
+                      f"{role}_eval = _{role}.evaluate_into_nb",
+                      f"{role}_prep = _{role}.prep_nb",
+                      f"{role.upper()}_W = {int(k.workspace_size)}"]
+        return load_source(template[:a] + "\n".join(lines) + template[b:])
+
+
+def _records(P: int, T: int, n: int, S: int, record: bool):
+    T1 = T + 1 if record else 0
+    return (np.full((P, T1, n, 3), np.nan), np.full((P, T if record else 0, n, S), np.nan),
+            np.full((P, T if record else 0, n), np.nan),
+            np.full((P, T if record else 0, n), -1, dtype=np.int64))
+
+
+def _run(world, ctl: Controllers, ThA, ThS, Th2, options: Optional[Options], record: bool):
+    from .episode import N_F, N_I
+
+    ep = ctl.episode
+    if world.lidar.sectors != len(AVOID_IO[0]):
+        from .toml_lines import TomlLines
+
+        line = TomlLines(world.text).key("lidar", 0, "sectors") if world.text else 0
+        raise FzError(Diagnostic(f"[lidar] sectors: the controllers read {len(AVOID_IO[0])} "
+                                 f"sectors (L1..L7), the world has {world.lidar.sectors}",
+                                 world.path, line))
+    w = world.arrays
+    o = (options or Options()).numbers(ctl.avoid_scale)
+    P, n = ThA.shape[0], world.n_robots
+    resf = np.zeros((P, n, N_F))
+    resi = np.zeros((P, n, N_I), dtype=np.int64)
+    steps = np.zeros(P, dtype=np.int64)
+    rec = _records(P, world.max_steps, n, world.lidar.sectors, record)
+    if P == 1:
+        ep.serial(w, o, ThA, ThS, Th2, resf, resi, steps, *rec)
+    else:
+        import numba
+
+        old = numba.get_parallel_chunksize()
+        numba.set_parallel_chunksize(1)  # candidates one at a time (see episode.population)
+        try:
+            ep.population(w, o, ThA, ThS, Th2, resf, resi, steps, *rec)
+        finally:
+            numba.set_parallel_chunksize(old)
+    return resf, resi, steps, rec
+
+
+def _stack(theta, P, k, role):
+    """theta (n,) or (P, n) as a fresh, writable, C-ordered (P, n) float64 array (one
+    array type for every call, so the compiled code is never specialised twice)."""
+    a = np.asarray(theta, dtype=float)
+    n = len(k.param_names)
+    if a.shape not in ((n,), (P, n)):
+        raise FzError(f"{role}: expected {n} parameters (or ({P}, {n})), got shape {a.shape}")
+    return np.array(np.broadcast_to(a, (P, n)), dtype=np.float64, order="C", copy=True)
+
+
+def run_population(world, controllers: Controllers, thetas, which: str,
+                   options: Optional[Options] = None, fixed: Optional[Mapping] = None):
+    """Evaluate P parameter vectors of one controller (`which`: "avoid",
+    "select" or "flc2"), thetas (P, n_params), each in a full episode; the other
+    two controllers keep `fixed[role]` (default: their kernels' theta). Returns
+    a `PopulationResult`. Candidates run in parallel; the results are bitwise
+    the same whatever the number of threads."""
+    from .results import PopulationResult
+
+    if which not in ROLES:
+        raise FzError(f"which is one of {', '.join(ROLES)}, not {which!r}")
+    fixed = dict(fixed or {})
+    i = ROLES.index(which)
+    k = controllers.kernels[i]
+    Th = np.asarray(thetas, dtype=float)
+    if Th.ndim != 2 or Th.shape[1] != len(k.param_names):
+        raise FzError(f"{which}: expected a (P, {len(k.param_names)}) array of parameter "
+                      f"vectors, got shape {Th.shape}")
+    P = Th.shape[0]
+    all_th = [_stack(Th if j == i else fixed.get(r, kj.theta), P, kj, r)
+              for j, (r, kj) in enumerate(zip(ROLES, controllers.kernels))]
+    resf, resi, steps, _ = _run(world, controllers, *all_th, options, record=False)
+    return PopulationResult(world, resf, resi, steps)
+
+
+def run_episode(world, controllers: Controllers, options: Optional[Options] = None,
+                thetas: Optional[Mapping] = None, record: bool = True):
+    """One episode (the controllers' own parameters unless `thetas[role]` says
+    otherwise), with trajectories, scans, speeds and behaviours when `record`.
+    The same episode code as run_population, on this thread (episode.serial):
+    its results equal a population entry's bit for bit."""
+    from .results import EpisodeResult
+
+    thetas = dict(thetas or {})
+    th = [_stack(thetas.get(r, k.theta), 1, k, r) for r, k in zip(ROLES, controllers.kernels)]
+    resf, resi, steps, rec = _run(world, controllers, *th, options, record)
+    return EpisodeResult.of(world, resf[0], resi[0], int(steps[0]),
+                            tuple(a[0] for a in rec) if record else None)

@@ -1,0 +1,204 @@
+"""Parsed TOML -> `World`: every table's keys read, typed and checked.
+
+Kept apart from world.py (the data model) so the model reads in one screen.
+Geometric checks (degenerate polygons, starts inside obstacles or outside
+the box) follow once the obstacles, generated clutter included, are known.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+from ..errors import did_you_mean
+from . import geometry as geo
+from .reader import Source, Table
+from .world import Clutter, Lidar, Motion, Obstacle, Robot, Scenario, World
+
+MAX_STEPS = 1_000_000  # the per-step tables (targets, motions, noise) are built up front
+MAX_CLUTTER, MAX_VERTICES, MAX_RAYS = 10_000, 64, 4096
+_TOP = ("world", "robot", "lidar", "obstacle", "generate", "scenario")
+_OBSTACLE_KEYS = ("type", "points", "center", "radius", "a", "b", "velocity", "waypoints",
+                  "speed")
+
+
+def build(data: dict, src: Source, seed: Optional[int]) -> World:
+    root = Table(src, data, "", label="the file")
+    for k in data:
+        if k not in _TOP:
+            raise src.error(f"unknown table [{k}]", src.lines.table(k) or src.lines.key("", 0, k),
+                            did_you_mean(k, _TOP))
+    root.done(_TOP)
+
+    w = Table(src, data.get("world", {}), "world")
+    name = w.string("name", "world")
+    size = w.vec("size", 2, (500.0, 500.0), what="[width, height] in m")
+    for i, v in enumerate(size):
+        if v <= 0:
+            raise w.fail("size", f"must be positive, got {v:g}", (i,))
+    dt = w.num("dt", 0.5, lo=0, lo_open=True, unit="s")
+    max_steps = w.num("max_steps", 1500, lo=1, hi=MAX_STEPS, integer=True)
+    wseed = w.num("seed", 0, lo=0, integer=True)
+    w.done()
+    seed = wseed if seed is None else int(seed)
+
+    r = Table(src, data.get("robot", {}), "robot")
+    robot = Robot(radius=r.num("radius", 0.5, lo=0, lo_open=True, unit="m"),
+                  speed=r.num("speed", 1.0, lo=0, lo_open=True, unit="m/s"),
+                  omega_max=r.num("omega_max", Robot.omega_max, lo=0, lo_open=True,
+                                  unit="rad/s"))
+    r.done()
+
+    lidar = _lidar(Table(src, data.get("lidar", {}), "lidar"))
+    obstacles = [_obstacle(Table(src, o, "obstacle", i, f"[[obstacle]] {i + 1}"))
+                 for i, o in enumerate(_array(src, data, "obstacle"))]
+    clutter = [_clutter(Table(src, g, "generate", i, f"[[generate]] {i + 1}"), size)
+               for i, g in enumerate(_array(src, data, "generate"))]
+    if "scenario" not in data:
+        raise src.error("missing table [scenario] (target and starts)", 1)
+    scenario = _scenario(Table(src, data["scenario"], "scenario"), max_steps)
+
+    world = World(name=name, size=size, scenario=scenario, dt=dt, max_steps=max_steps,
+                  seed=seed, robot=robot, lidar=lidar, obstacles=tuple(obstacles),
+                  clutter=tuple(clutter))
+    if clutter:
+        from .generate import generate
+
+        world = generate(world, src)
+    _check_places(world, src)
+    return world
+
+
+def _array(src: Source, data: dict, key: str) -> list:
+    v = data.get(key, [])
+    if not isinstance(v, list):
+        raise src.error(f"[{key}] must be an array of tables: write [[{key}]]",
+                        src.lines.table(key) or src.lines.key("", 0, key))
+    return v
+
+
+def _lidar(t: Table) -> Lidar:
+    lidar = Lidar(range=t.num("range", 80.0, lo=0, lo_open=True, unit="m"),
+                  fov=t.num("fov", 180.0, lo=0, lo_open=True, hi=360, unit="deg"),
+                  sectors=t.num("sectors", 7, lo=1, hi=360, integer=True),
+                  model=t.choice("model", ("exact", "rays"), "exact"),
+                  rays_per_sector=t.num("rays_per_sector", 32, lo=1, hi=MAX_RAYS, integer=True),
+                  noise_std=t.num("noise_std", 0.0, lo=0, unit="m"))
+    if lidar.fov / lidar.sectors >= 180:
+        raise t.fail("sectors", f"each sector must be narrower than 180 deg "
+                                f"(fov {lidar.fov:g} / {lidar.sectors} sectors)")
+    t.done()
+    return lidar
+
+
+def _motion(t: Table) -> Optional[Motion]:
+    if t.has("velocity") and t.has("waypoints"):
+        raise t.fail("waypoints", "give either velocity or waypoints, not both")
+    if t.has("velocity"):
+        if t.has("speed"):
+            raise t.fail("speed", "speed goes with waypoints (velocity already sets it)")
+        return Motion(velocity=t.vec("velocity", 2, what="[vx, vy] in m/s"))
+    if t.has("waypoints"):
+        pts = t.points("waypoints", 2, 1)
+        return Motion(waypoints=pts, speed=t.num("speed", lo=0, lo_open=True, unit="m/s"))
+    if t.has("speed"):
+        raise t.fail("speed", "speed needs waypoints")
+    return None
+
+
+def _obstacle(t: Table) -> Obstacle:
+    kind = t.choice("type", ("polygon", "circle", "segment"))
+    line = t.line(None)
+    motion = _motion(t)
+    if kind == "polygon":
+        pts = t.points("points", 2, 3)
+        problem = geo.polygon_problem(pts)
+        if problem:
+            where, msg = problem
+            raise t.fail("points", f"degenerate polygon: {msg}", (where,) if where >= 0 else ())
+        ob = Obstacle("polygon", pts, motion=motion, line=line)
+    elif kind == "circle":
+        c = t.vec("center", 2, what="[x, y]")
+        ob = Obstacle("circle", center=c, radius=t.num("radius", lo=0, lo_open=True, unit="m"),
+                      motion=motion, line=line)
+    else:
+        a, b = t.vec("a", 2, what="[x, y]"), t.vec("b", 2, what="[x, y]")
+        if a == b:
+            raise t.fail("b", "degenerate segment: a and b are the same point")
+        ob = Obstacle("segment", (a, b), motion=motion, line=line)
+    for k in t.data:
+        if k in _OBSTACLE_KEYS and k not in t._used:
+            raise t.fail(k, f"'{k}' does not apply to a {kind} obstacle")
+    t.done()
+    return ob
+
+
+def _clutter(t: Table, size) -> Clutter:
+    count = t.num("count", lo=1, hi=MAX_CLUTTER, integer=True)
+    rad = t.vec("radius", 2, (5.0, 15.0), what="[lo, hi] in m")
+    if not 0 < rad[0] <= rad[1]:
+        raise t.fail("radius", f"needs 0 < lo <= hi, got [{rad[0]:g}, {rad[1]:g}]")
+    nv = t.vec("vertices", 2, (3, 8), integer=True, what="[lo, hi] integers")
+    if not 3 <= nv[0] <= nv[1] <= MAX_VERTICES:
+        raise t.fail("vertices", f"needs 3 <= lo <= hi <= {MAX_VERTICES}, "
+                                 f"got [{nv[0]}, {nv[1]}]")
+    region = t.vec("region", 4, None, what="[x0, y0, x1, y1] in m")
+    if region is not None and not (region[0] < region[2] and region[1] < region[3]):
+        raise t.fail("region", "needs x0 < x1 and y0 < y1")
+    c = Clutter(count=count, radius=rad, vertices=nv, region=region,
+                shape=t.choice("shape", ("polygon", "circle"), "polygon"),
+                gap=t.num("gap", 2.0, lo=0, unit="m"),
+                clearance=t.num("clearance", 10.0, lo=0, unit="m"), line=t.line(None))
+    t.done()
+    return c
+
+
+def _scenario(t: Table, max_steps: int) -> Scenario:
+    target = t.vec("target", 2, what="[x, y] in m")
+    d_miss = t.num("d_miss", 5.0, lo=0, lo_open=True, unit="m")
+    starts = t.points("starts", 3, 1)
+    retarget = []
+    rts = t.raw("retarget", [])
+    if not isinstance(rts, list):
+        raise t.fail("retarget", "must be an array of tables: write [[scenario.retarget]]")
+    last = 0
+    for i, e in enumerate(rts):
+        rt = Table(t.src, e, "scenario.retarget", i, f"[[scenario.retarget]] {i + 1}")
+        step = rt.num("step", lo=1, hi=max_steps, integer=True)
+        if step <= last:
+            raise rt.fail("step", f"steps must increase (previous {last}, got {step})")
+        retarget.append((step, rt.vec("target", 2, what="[x, y] in m")))
+        rt.done()
+        last = step
+    t.done()
+    return Scenario(target=target, starts=starts, d_miss=d_miss, retarget=tuple(retarget))
+
+
+def _check_places(world: World, src: Source) -> None:
+    """Targets in the box; every start's disc in the box, clear of obstacles and robots."""
+    W, H = world.size
+    sc, r = world.scenario, world.robot.radius
+    lines = src.lines
+    targets = [(sc.target, lines.key("scenario", 0, "target"))]
+    targets += [(p, lines.key("scenario.retarget", i, "target"))
+                for i, (_, p) in enumerate(sc.retarget)]
+    for (x, y), line in targets:
+        if not (0 <= x <= W and 0 <= y <= H):
+            raise src.error(f"[scenario] target ({x:g}, {y:g}) is outside the box "
+                            f"[0, {W:g}] x [0, {H:g}]", line)
+    for i, (x, y, _) in enumerate(sc.starts):
+        line = lines.element("scenario", 0, "starts", (i,))
+        label = f"[scenario] starts: start {i + 1} ({x:g}, {y:g})"
+        if not (r <= x <= W - r and r <= y <= H - r):
+            raise src.error(f"{label} is outside the box (the robot's {r:g} m disc must "
+                            f"fit in [0, {W:g}] x [0, {H:g}])", line)
+        for ob in world.obstacles:
+            d = geo.obstacle_distance(ob, x, y)
+            if d < r:
+                what = "inside" if d <= 0 else f"{d:.3g} m from (closer than the radius {r:g} m)"
+                src_line = f" (line {ob.line})" if ob.line else " (generated)"
+                raise src.error(f"{label} is {what} a {ob.kind} obstacle{src_line}", line)
+        for j in range(i):
+            xj, yj, _ = sc.starts[j]
+            if math.hypot(x - xj, y - yj) < 2 * r:
+                raise src.error(f"{label} overlaps start {j + 1}", line)

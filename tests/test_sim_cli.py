@@ -1,0 +1,126 @@
+"""`fzc sim` and `fzc plot` (the click commands, through CliRunner): exit codes,
+what they print, the JSON shape, the figures."""
+
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from fzc.sim.cli import plot, sim
+
+from conftest import RULES
+
+SMALL = """\
+[world]
+name = "small"
+size = [120, 120]
+max_steps = {steps}
+[[obstacle]]
+type = "polygon"
+points = [[50, 45], [65, 50], [60, 70], [45, 62]]
+[[obstacle]]
+type = "circle"
+center = [90, 30]
+radius = 4
+waypoints = [[90, 60]]
+speed = 1
+[scenario]
+target = [100, 100]
+starts = [[15, 15, 0.8], [30, 10, 1.0], [10, 35, 0.6]]
+"""
+
+
+@pytest.fixture
+def small(tmp_path):
+    p = tmp_path / "small.toml"
+    p.write_text(SMALL.format(steps=600))
+    return p
+
+
+def run(*args):
+    return CliRunner().invoke(sim, [str(a) for a in args] + ["--rules", str(RULES)])
+
+
+def test_sim_prints_per_robot_and_team_results(small):
+    r = run(small)
+    assert r.exit_code == 0, r.output
+    assert "robot" in r.output and "arrival spread" in r.output and "completion step" in r.output
+    assert len([ln for ln in r.output.splitlines() if ln.strip()[:1].isdigit()]) == 3
+
+
+def test_json_shape(small, tmp_path):
+    out = tmp_path / "o.json"
+    r = run(small, "--json", out, "--robots", 2)
+    assert r.exit_code == 0, r.output
+    d = json.loads(out.read_text())
+    assert {"dt", "steps", "arrival_spread", "completion_step", "robots"} <= set(d)
+    assert d["dt"] == 0.5 and len(d["robots"]) == 2
+    for rb in d["robots"]:
+        assert {"start", "trajectory", "lidar", "speed", "arrived_step", "collisions",
+                "robot_contacts", "path_length"} <= set(rb)
+        T = len(rb["trajectory"]) - 1
+        assert len(rb["lidar"]) == T and len(rb["speed"]) == T
+        assert all(len(p) == 3 and -math.pi < p[2] <= math.pi for p in rb["trajectory"])
+        assert all(len(s) == 7 for s in rb["lidar"])
+        assert rb["trajectory"][0] == rb["start"]
+        if rb["arrived_step"] is not None:
+            assert T - 1 < rb["arrived_step"] <= T
+    if all(rb["arrived_step"] is not None for rb in d["robots"]):
+        a = [rb["arrived_step"] for rb in d["robots"]]
+        assert d["arrival_spread"] == pytest.approx(max(a) - min(a))
+        assert d["completion_step"] == pytest.approx(max(a))
+
+
+def test_robots_that_do_not_arrive_are_a_result(tmp_path):
+    p = tmp_path / "short.toml"
+    p.write_text(SMALL.format(steps=20))
+    out = tmp_path / "o.json"
+    r = run(p, "--json", out, "--switch", "handcoded", "--no-coordination")
+    assert r.exit_code == 0, r.output
+    d = json.loads(out.read_text())
+    assert d["steps"] == 20 and d["completion_step"] is None and d["arrival_spread"] is None
+    assert all(rb["arrived_step"] is None for rb in d["robots"])
+    assert "not every robot arrived" in r.output
+
+
+def test_plot_writes_a_png(small, tmp_path):
+    out = tmp_path / "map.png"
+    r = run(small, "--plot", out, "--seed", 3)
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_input_exits_non_zero_without_a_traceback(small, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SMALL.format(steps=600).replace("radius = 4", "radius = -4"))
+    r = run(bad)
+    assert r.exit_code == 1
+    assert f"{bad}:11: error: [[obstacle]] 2 radius: must be > 0" in r.output
+    assert "Traceback" not in r.output
+    r = run(small, "--robots", 9)
+    assert r.exit_code == 1 and "the world has 3 starts" in r.output
+    r = run(tmp_path / "missing.toml")
+    assert r.exit_code == 1 and "cannot read" in r.output
+    r = run(small, "--switch", "magic")
+    assert r.exit_code == 2
+    r = CliRunner().invoke(sim, [str(small), "--rules", str(tmp_path)])
+    assert r.exit_code == 1 and "flc1_avoid.fz" in r.output
+
+
+def test_fzc_plot_draws_memberships(tmp_path):
+    out = tmp_path / "flc2.png"
+    r = CliRunner().invoke(plot, [str(RULES / "flc2.fz"), "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "5 panels" in r.output and out.read_bytes()[:4] == b"\x89PNG"
+    r = CliRunner().invoke(plot, [str(RULES / "flc1_avoid.fz"), "-o", str(tmp_path / "a.png")])
+    assert r.exit_code == 0 and "1 panel" in r.output  # L1..L7 share one domain
+    r = CliRunner().invoke(plot, [str(tmp_path / "none.fz")])
+    assert r.exit_code == 1
+
+
+def test_sectors_must_match_the_controllers(small, tmp_path):
+    p = tmp_path / "s5.toml"
+    p.write_text(SMALL.format(steps=50).replace("[scenario]", "[lidar]\nsectors = 5\n[scenario]"))
+    r = run(p)
+    assert r.exit_code == 1 and f"{p}:15: error: [lidar] sectors: the controllers read 7" in r.output

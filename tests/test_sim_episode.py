@@ -1,0 +1,214 @@
+"""Whole episodes through the compiled loop: kinematics as recorded, arrival
+interpolation, collisions and contacts, stop rule, moving things, FLC2's eqs 3-5,
+determinism across threads and seeds, population == individual runs."""
+
+import math
+
+import numba
+import numpy as np
+import pytest
+
+from fzc.sim import Controllers, Options, parse_world, run_episode, run_population
+
+from conftest import RULES
+
+
+@pytest.fixture(scope="module")
+def ctl():
+    return Controllers.from_dir(RULES)
+
+
+def world(body="", scenario="target = [60, 50]\nstarts = [[10.2, 50, 0]]", head=""):
+    return parse_world(f"[world]\nsize = [100, 100]\nmax_steps = 200\n{head}\n{body}\n"
+                       f"[scenario]\n{scenario}\n")
+
+
+SEEK = Options(switch="seek", coordination=False)
+
+
+def test_straight_run_arrives_at_the_interpolated_step(ctl):
+    r = run_episode(world(), ctl, SEEK).robots[0]
+    # 44.8 m to the d_miss circle at 0.5 m a step: 89.6 steps
+    assert r.arrived_step == pytest.approx(89.6, abs=1e-9)
+    assert r.steps == 90 and r.trajectory.shape == (91, 3) and r.lidar.shape == (90, 7)
+    assert r.trajectory[-1, :2] == pytest.approx([55.0, 50.0])  # the crossing point
+    assert r.path_length == pytest.approx(44.8)
+    assert r.final_distance == pytest.approx(5.0)
+    assert np.all(r.speed == 1.0) and np.all(r.behaviour == 1)
+    assert r.collisions == 0 and r.robot_contacts == 0
+
+
+def test_turns_are_clipped_to_omega_max_dt(ctl):
+    w = world(scenario="target = [90, 50]\nstarts = [[10, 50, 1.5707963267948966]]")
+    tr = run_episode(w, ctl, SEEK).robots[0].trajectory
+    dh = np.diff(tr[:6, 2])
+    assert dh == pytest.approx([-math.radians(10)] * 5)  # 20 deg/s * 0.5 s, clockwise
+
+
+def test_collisions_with_a_wall_are_counted_per_step(ctl):
+    wall = "[[obstacle]]\ntype = \"segment\"\na = [30, 40]\nb = [30, 60]\n"
+    r = run_episode(world(wall), ctl, SEEK).robots[0]
+    # centres at x = 29.7 and 30.2 are within the 0.5 m radius of the wall
+    assert r.collisions == 2 and r.arrived_step == pytest.approx(89.6)
+    assert r.min_clearance == pytest.approx(0.2, abs=1e-9)
+
+
+def test_stop_on_clearance_ends_the_episode(ctl):
+    wall = "[[obstacle]]\ntype = \"segment\"\na = [30, 40]\nb = [30, 60]\n"
+    opts = Options(switch="seek", coordination=False, stop_on_clearance=0.1)
+    res = run_episode(world(wall), ctl, opts)
+    # min(L) - 0.5 <= 0.1 first at x = 29.7 (pose 39): 39 steps ran
+    assert res.steps == 39 and res.robots[0].arrived_step is None
+    assert res.robots[0].collisions == 1  # 0.5 m steps: that pose already overlaps
+
+
+def test_robot_contacts_are_separate_from_collisions(ctl):
+    w = world(scenario="target = [60, 50]\nstarts = [[10, 49.4, 0.012], [10, 50.6, -0.012]]")
+    res = run_episode(w, ctl, SEEK)
+    assert all(r.robot_contacts > 0 for r in res.robots)
+    assert all(r.collisions == 0 for r in res.robots)
+
+
+def test_moving_obstacle_is_seen_where_it_is(ctl):
+    body = ("[[obstacle]]\ntype = \"circle\"\ncenter = [60, 50]\nradius = 2\n"
+            "velocity = [-1, 0]\n")
+    r = run_episode(world(body, "target = [95, 50]\nstarts = [[10, 50, 0]]"), ctl, SEEK).robots[0]
+    t = np.arange(30)
+    assert r.lidar[:30, 3] == pytest.approx(48.0 - t)  # both close in at 0.5 m a step
+    assert r.collisions > 0  # it runs over the robot in the end
+
+
+def test_target_change(ctl):
+    w = world(scenario="target = [90, 50]\nstarts = [[10, 50, 0]]\n"
+                       "[[scenario.retarget]]\nstep = 20\ntarget = [10, 90]")
+    r = run_episode(w, ctl, SEEK).robots[0]
+    assert np.all(np.abs(r.trajectory[:21, 2]) < 1e-12)  # straight on until step 20
+    assert r.trajectory[21, 2] > 0.1  # then it turns toward the new target
+    assert r.arrived_step is not None
+    assert math.hypot(r.trajectory[-1, 0] - 10, r.trajectory[-1, 1] - 90) == pytest.approx(5.0)
+
+
+def test_start_inside_d_miss_arrives_at_zero(ctl):
+    r = run_episode(world(scenario="target = [60, 50]\nstarts = [[57, 50, 0]]"), ctl).robots[0]
+    assert r.arrived_step == 0.0 and r.steps == 0 and r.trajectory.shape == (1, 3)
+
+
+def test_flc2_speeds_and_heading_offsets_follow_eqs_3_to_5(ctl):
+    k2 = ctl.kernels[2]
+    w = parse_world("[world]\nsize = [500, 500]\nmax_steps = 3\n[scenario]\ntarget = [250, 250]\n"
+                    "starts = [[150, 250, 0], [250, 50, 1.5707963267948966], [450, 250, 3.141592653589793]]")
+    res = run_episode(w, ctl, Options(switch="seek"))
+    D = np.array([100.0, 200.0, 200.0])
+    a1, an = np.clip(k2(np.array([100.0, 200.0, 1.0, 1.0, -100.0])), 0.5, 1.5)
+    alpha = [a1, (an - a1) / 2 + a1, an]  # ranks: robot 0, robot 1 (tie: lower index), robot 2
+    for i, r in enumerate(res.robots):
+        assert r.speed[0] == pytest.approx(alpha[i])
+    beta0 = math.sqrt((1 - D[0] / D[2]) / a1)
+    assert res.robots[0].trajectory[1, 2] == pytest.approx(
+        min(math.radians(10), beta0 * math.radians(30)))  # bearing 0 + offset, clipped
+    assert res.robots[2].trajectory[1, 2] == pytest.approx(math.pi, abs=1e-12)  # farthest: none
+
+
+POP_WORLD = """\
+[world]
+size = [120, 120]
+max_steps = 150
+seed = 3
+[lidar]
+noise_std = 0.5
+[[obstacle]]
+type = "polygon"
+points = [[50, 45], [65, 50], [60, 70], [45, 62]]
+[scenario]
+target = [100, 100]
+starts = [[15, 15, 0.8], [30, 10, 1.0], [10, 35, 0.6]]
+"""
+
+
+def _thetas(k, P, seed):
+    rng = np.random.default_rng(seed)
+    return k.theta[None, :] * rng.uniform(0.85, 1.15, (P, k.theta.shape[0]))
+
+
+def test_population_is_thread_count_independent_and_equals_single_runs(ctl):
+    w = parse_world(POP_WORLD)
+    Th = _thetas(ctl.kernels[1], 4, 0)
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = run_population(w, ctl, Th, "select")
+        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        two = run_population(w, ctl, Th, "select")
+    finally:
+        numba.set_num_threads(old)
+    for name in ("arrival", "final_distance", "path_length", "min_clearance", "collisions",
+                 "robot_contacts", "robot_steps", "steps"):
+        assert np.array_equal(getattr(one, name), getattr(two, name), equal_nan=True), name
+    for p in range(len(Th)):
+        r = run_episode(w, ctl, thetas={"select": Th[p]}, record=p % 2 == 0)
+        a = np.array([np.nan if x is None else x for x in r.arrivals])
+        assert np.array_equal(a, one.arrival[p], equal_nan=True)
+        assert np.array_equal([x.path_length for x in r.robots], one.path_length[p])
+        assert r.steps == one.steps[p]
+
+
+def test_noise_is_seeded(ctl):
+    a = run_episode(parse_world(POP_WORLD), ctl)
+    b = run_episode(parse_world(POP_WORLD), ctl)
+    c = run_episode(parse_world(POP_WORLD, seed=4), ctl)
+    assert np.array_equal(a.robots[0].lidar, b.robots[0].lidar)
+    assert not np.array_equal(a.robots[0].lidar[:20], c.robots[0].lidar[:20])
+
+
+def test_population_objectives_for_the_tuner(ctl):
+    w = parse_world("[world]\nsize = [100, 100]\nmax_steps = 120\n"
+                    "[[obstacle]]\ntype = \"polygon\"\npoints = [[40, 40], [60, 40], [60, 60], [40, 60]]\n"
+                    "[scenario]\ntarget = [95, 50]\nstarts = [[50, 70, 0]]\n")
+    k = ctl.kernels[0]
+    pop = run_population(w, ctl, np.stack([k.theta, k.theta]), "avoid",
+                         Options(switch="avoid", stop_on_clearance=0.1, d_bf=10.0))
+    r = run_episode(w, ctl, Options(switch="avoid", stop_on_clearance=0.1, d_bf=10.0))
+    L7 = r.robots[0].lidar[:, 6]
+    assert pop.l7_deviation[0, 0] == pytest.approx(np.mean(np.abs(L7 - 10.0)))
+    assert pop.scans[0, 0] == len(L7) and pop.steps[0] == r.steps
+    filled = pop.arrival_filled()
+    assert np.all(np.isfinite(filled))
+    with pytest.raises(Exception, match="expected a"):
+        run_population(w, ctl, k.theta, "avoid")
+
+
+def test_compiled_episode_matches_the_plain_numpy_version(ctl):
+    """benchmarks/sim_numpy.py implements the same step vectorised in numpy (no
+    culling, other code paths): the trajectories must agree."""
+    import sys
+
+    sys.path.insert(0, str(RULES.parent / "benchmarks"))
+    import sim_numpy
+
+    body = POP_WORLD.replace("noise_std = 0.5", "noise_std = 0.0").replace(
+        "[scenario]", "[[obstacle]]\ntype = \"circle\"\ncenter = [80, 40]\nradius = 5\n"
+                      "velocity = [0, 0.5]\n[scenario]")
+    w = parse_world(body)
+    rec = run_episode(w, ctl)
+    poses, arrival = sim_numpy.episode(w.arrays, Options().numbers(ctl.avoid_scale),
+                                       *[k.batch for k in ctl.kernels], steps=100)
+    for i, r in enumerate(rec.robots):
+        m = min(100, r.steps) + 1
+        assert np.allclose(poses[:m, i], r.trajectory[:m], atol=1e-8, rtol=0)
+
+
+def test_handcoded_switch_in_an_episode_follows_its_rule(ctl):
+    from fzc.sim import baseline
+
+    body = ("[[obstacle]]\ntype = \"segment\"\na = [40, 20]\nb = [40, 80]\n"
+            "[[obstacle]]\ntype = \"polygon\"\npoints = [[25, 56], [35, 56], [35, 64], [25, 64]]\n")
+    w = world(body, "target = [90, 50]\nstarts = [[10, 45, 0]]")
+    r = run_episode(w, ctl, Options(switch="handcoded", coordination=False)).robots[0]
+    codes = set(r.behaviour.tolist())
+    assert 1 in codes and codes & {0, 2}  # it seeks and it avoids
+    for t in range(r.steps):
+        x, y, _ = r.trajectory[t]
+        avoid, mirrored = baseline.decide(r.lidar[t], math.hypot(90 - x, 50 - y), 20.0)
+        assert r.behaviour[t] == (1 if not avoid else 2 if mirrored else 0)
+    d = r.to_json()
+    assert set(d["behaviour"]) <= {"seek", "avoid", "avoid-mirrored"}
