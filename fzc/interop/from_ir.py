@@ -1,0 +1,294 @@
+"""A checked `.fz` system as an engine model (model.py), for the writers.
+
+What `.fz` says and an engine cannot is either expanded with the same
+meaning or recorded as a `Dropped` item (the construct, where it is in the
+`.fz` file, and what dropping it loses); `export_text` (exports.py) stops on
+those unless asked to be lossy. Expansions, all exact:
+
+- blocks with aliases and mirrors: their rules written out, aliases replaced,
+  a mirror's negated outputs through negated copies of the terms;
+- named conditions: written inline (in parentheses);
+- `not (...)` around a compound condition: pushed inward (De Morgan) when
+  `or` is the dual of `and` (product/probor, min/max, ...), the only case the
+  two agree (in real arithmetic; the last bits may round differently);
+  `not (x is T)` is `x is not T` always; nots are counted, never cancelled;
+- a domain or an input declaration with several names: each input gets its
+  own copy of the terms;
+- `gauss(c, w)` is fuzzylite's Gaussian(c, w / sqrt(2));
+- a TSK consequent written out (`y = 0.5 + 2*x`) becomes a Constant or Linear
+  term of its own, named after the rule (`rule_3`).
+
+Rule order is kept; consecutive rules of one block (or of no block) form one
+rule block, named after the block.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Dict, List, Optional, Set, Tuple
+
+from .. import ir
+from ..compile.ref_rules import ExpandedRule, expand_rules
+from ..compile.ref_tables import Tables
+from ..errors import FzError
+from . import model as m
+
+DUALS = {("product", "probor"), ("min", "max"), ("bounded_difference", "bounded_sum"),
+         ("drastic_product", "drastic_sum"), ("einstein_product", "einstein_sum"),
+         ("hamacher_product", "hamacher_sum"), ("nilpotent_min", "nilpotent_max")}
+
+FL_TNORM = m.invert(m.TNORMS)
+FL_SNORM = m.invert(m.SNORMS)
+
+
+@dataclass
+class Dropped:
+    """Something the target cannot carry: what it is, and where it is in the .fz file."""
+
+    what: str
+    span: Optional[ir.Span] = None
+    changes_outputs: bool = True  # False for what only documents (units, docs, checks)
+
+
+class _Skip(Exception):
+    """A rule that cannot be written; the reason is already recorded."""
+
+
+class Builder:
+    """ir.System -> model.Engine, with every loss recorded in `dropped`."""
+
+    def __init__(self, system: ir.System, fmt: str = "fll", smap=None):
+        self.system = system
+        self.nots = fmt == "fcl"  # the target has NOT (...) and rule labels (FCL)
+        self.t = Tables(system)
+        self.dropped: List[Dropped] = []
+        self.kind = system.kind
+        if self.kind == "classify" or any(o.classes for o in system.outputs):
+            msg = (f"system '{system.name}' classifies (class-label outputs): FuzzyLite, "
+                   f"FIS and FCL engines have numeric outputs only")
+            raise smap.error(msg, system.span) if smap is not None else FzError(msg)
+        self.eng = m.Engine(name=system.name)
+        self.inputs = list(system.input_names)
+        self.derived = {l.name for l in self.t.derived}
+        self.extra_terms: Dict[str, List[m.Term]] = {}
+
+    def drop(self, what: str, node=None, changes_outputs: bool = True) -> None:
+        self.dropped.append(Dropped(what, getattr(node, "span", None), changes_outputs))
+
+    # ------------------------------------------------------------ variables
+    def build(self) -> m.Engine:
+        s = self.system
+        decl_of = {n: d for d in s.input_decls for n in d.names}
+        for name in self.inputs:
+            d = decl_of[name]
+            v = self.t.vars[name]
+            mv = m.Variable(name, "input", v.range[0], v.range[1], description=d.doc,
+                            lock_range=v.clip, origin=d)
+            mv.terms = [self.term(t, v.range) for t in v.terms.values()]
+            self._unit(d, name)
+            self.eng.inputs.append(mv)
+        for let in self.t.derived:
+            self.drop(f"derived input '{let.name}' (and the rules that use it)", let)
+        for o in s.outputs:
+            self.eng.outputs.append(self.output(o))
+        self.rules()
+        for o in self.eng.outputs:
+            o.terms.extend(self.extra_terms.get(o.name, []))
+        for e in s.expects:
+            self.drop("an expect line (a check, not part of the controller)", e, False)
+        if s.tune is not None:
+            self.drop("the tune section (which parameters may be tuned)", s.tune, False)
+        return self.eng
+
+    def _unit(self, decl, name: str) -> None:
+        unit = decl.unit
+        dom = getattr(decl, "domain", None)
+        if unit is None and dom is not None and dom in self.t.domains:
+            unit = self.t.domains[dom].unit
+        if unit:
+            self.drop(f"the unit '{unit}' of '{name}'", decl, False)
+
+    def output(self, o: ir.Output) -> m.Variable:
+        t = self.t.outputs[o.name]
+        lo, hi = t.range
+        mv = m.Variable(o.name, "output", lo, hi, description=o.doc, lock_range=t.clip,
+                        default=t.default, origin=o)
+        self._unit(o, o.name)
+        if t.clip and not math.isnan(t.default) and not lo <= t.default <= hi:
+            self.drop(f"the default {t.default:g} of '{o.name}', outside its range while it "
+                      f"clips (the engine clips the default too; .fz does not)", o)
+        if t.kind == "mamdani":
+            mv.aggregation = FL_SNORM[self.t.aggregation]
+            mv.defuzzifier = m.invert(m.INTEGRAL)[self.t.defuzzify]
+            mv.resolution = self.t.resolution
+        else:
+            mv.defuzzifier = m.invert(m.WEIGHTED)[self.t.defuzzify]
+            mv.weighted_type = "TakagiSugeno"
+        mv.terms = [self.term(x, t.range) for x in t.terms.values()]
+        return mv
+
+    def term(self, t: ir.Term, rng) -> m.Term:
+        args = [float(a.value) for a in t.args]
+        if t.kind == "gauss":
+            return m.Term(t.name, "Gaussian", [args[0], args[1] / math.sqrt(2.0)])
+        if t.kind == "linear":
+            return m.Term(t.name, "Linear", args[1:] + args[:1])
+        return m.Term(t.name, m.FZ_KINDS[t.kind], args)
+
+    # ------------------------------------------------------------ rules
+    def rules(self) -> None:
+        t = self.t
+        mamdani = self.kind == "mamdani"
+        current = None
+        written = 0
+        for r in expand_rules(self.system):
+            if r.block is None or r.block not in {m_.name for m_ in self.system.blocks
+                                                  if isinstance(m_, ir.Mirror)}:
+                written += 1
+                if r.rule.label is not None and r.rule.label != str(written) and not self.nots:
+                    self.drop(f"the label '{r.rule.label}' of a rule (rules are numbered "
+                              f"in order)", r.rule, False)
+            try:
+                rule = m.Rule(self.node(r.rule.condition, r, 0), self.consequents(r),
+                              None if r.rule.weight is None else float(r.rule.weight.value),
+                              label=r.label, origin=r.rule)
+            except _Skip:
+                continue
+            if current is None or current.name != (r.block or ""):
+                current = m.RuleBlock(name=r.block or "", conjunction=FL_TNORM[t.and_],
+                                      disjunction=FL_SNORM[t.or_],
+                                      implication=FL_TNORM[t.implication] if mamdani else None,
+                                      origin=self._block_node(r.block))
+                self.eng.blocks.append(current)
+            current.rules.append(rule)
+
+    def _block_node(self, name):
+        return next((b for b in self.system.blocks if b.name == name), None)
+
+    def _var(self, name: str, r: ExpandedRule, node) -> str:
+        v = r.resolve(name)
+        if v in self.derived:
+            self.drop(f"rule {r.label}: it reads the derived input '{v}'", r.rule)
+            raise _Skip()
+        return v
+
+    def node(self, e: ir.Expr, r: ExpandedRule, negated: int) -> m.Node:
+        """A condition as a model tree; `negated` nots pushed inward. They are
+        counted, not cancelled: 1 - (1 - m) is not always m in floating point."""
+        if isinstance(e, ir.Paren):
+            inner = self.node(e.inner, r, negated)
+            return inner if isinstance(inner, (m.Prop, m.Group, m.Not)) else m.Group(inner)
+        if isinstance(e, ir.Is):
+            return m.Prop(self._var(e.var, r, e), ("not",) * negated + tuple(e.hedges), e.term)
+        if isinstance(e, ir.Var):  # a named condition, inline (global scope)
+            let = self.t.conditions[e.name]
+            inner = self.node(let.expr, ExpandedRule(r.label, r.rule), negated)
+            return inner if isinstance(inner, (m.Prop, m.Group, m.Not)) else m.Group(inner)
+        if isinstance(e, ir.Not):
+            if self.nots and not isinstance(ir.strip_parens(e.operand), (ir.Is, ir.Not)):
+                node = self.node(e.operand, r, 0)
+                for _ in range(negated + 1):
+                    node = m.Not(node if isinstance(node, m.Group) else m.Group(node))
+                return node
+            return self.node(e.operand, r, negated + 1)
+        if isinstance(e, (ir.And, ir.Or)):
+            op = "and" if isinstance(e, ir.And) else "or"
+            if negated:
+                if (self.t.and_, self.t.or_) not in DUALS:
+                    self.drop(f"rule {r.label}: 'not' of an {op} (exact only when or is the "
+                              f"dual of and; here and is {self.t.and_}, or is {self.t.or_})",
+                              r.rule)
+                    raise _Skip()
+                if negated % 2:
+                    op = "or" if op == "and" else "and"
+            parts = [self.node(x, r, negated) for x in e.operands]
+            parts = [p if not isinstance(p, m.Op) or p.op == op and i == 0 else m.Group(p)
+                     for i, p in enumerate(parts)]
+            acc = parts[0]
+            for p in parts[1:]:
+                acc = m.Op(op, acc, p)
+            return acc
+        raise FzError(f"rule {r.label}: not a condition")
+
+    def consequents(self, r: ExpandedRule) -> List[m.Prop]:
+        out = []
+        for c in r.rule.consequents:
+            o = self.t.outputs[c.output]
+            neg = c.output in r.negate
+            if isinstance(c, ir.Assign):
+                out.append(m.Prop(c.output, (), self._assign(c, r, neg)))
+                continue
+            hedges = tuple(c.hedges)
+            if hedges:
+                self.drop(f"rule {r.label}: the hedge '{' '.join(hedges)}' in its conclusion "
+                          f"(FuzzyLite applies a conclusion's hedge to the rule's degree, "
+                          f"not to the term)", r.rule)
+                raise _Skip()
+            term = c.term
+            if neg:
+                term = self._negated(c.output, o.terms[c.term])
+            out.append(m.Prop(c.output, (), term))
+        return out
+
+    def _fresh(self, output: str, base: str) -> str:
+        base = re.sub(r"\W", "_", base)
+        have = set(self.t.outputs[output].terms) | {t.name for t in
+                                                    self.extra_terms.get(output, [])}
+        name, k = base, 2
+        while name in have:
+            name, k = f"{base}_{k}", k + 1
+        return name
+
+    def _negated(self, output: str, t: ir.Term) -> str:
+        mt = self.term(t, None)
+        mt.params = [0.0 - x for x in mt.params]
+        mt.name = self._fresh(output, f"{t.name}_neg")
+        self.extra_terms.setdefault(output, []).append(mt)
+        return mt.name
+
+    def _assign(self, c: ir.Assign, r: ExpandedRule, neg: bool) -> str:
+        const = 0.0
+        coef = {n: 0.0 for n in self.inputs}
+        for lt in c.terms:
+            v = float(lt.coef.value)
+            if lt.var is None:
+                const += v
+            else:
+                coef[self._var(lt.var, r, lt)] += v
+        sign = -1.0 if neg else 1.0
+        name = self._fresh(c.output, f"rule_{r.label}")
+        if any(coef.values()) or self.system.order == 1:
+            t = m.Term(name, "Linear", [0.0 + sign * coef[n] for n in self.inputs]
+                       + [0.0 + sign * const])
+        else:
+            t = m.Term(name, "Constant", [0.0 + sign * const])
+        self.extra_terms.setdefault(c.output, []).append(t)
+        return name
+
+
+def _ops(n: m.Node, used: Set[str]) -> None:
+    if isinstance(n, m.Op):
+        used.add(n.op)
+        _ops(n.left, used)
+        _ops(n.right, used)
+    elif isinstance(n, (m.Group, m.Not)):
+        _ops(n.inner if isinstance(n, m.Group) else n.operand, used)
+
+
+def blank_unused_operators(eng: m.Engine) -> None:
+    """An operator no rule of a block uses is written `none` (as fuzzylite does)."""
+    for b in eng.blocks:
+        used: Set[str] = set()
+        for rule in b.rules:
+            _ops(rule.antecedent, used)
+        b.conjunction = b.conjunction if "and" in used else None
+        b.disjunction = b.disjunction if "or" in used else None
+
+
+def system_to_engine(system: ir.System, fmt: str = "fll",
+                     smap=None) -> Tuple[m.Engine, List[Dropped]]:
+    """The engine for `fmt` ("fll", "fis", "fcl"), and what it cannot carry."""
+    b = Builder(system, fmt, smap)
+    return b.build(), b.dropped

@@ -1,0 +1,344 @@
+"""An engine (model.py) as one `.fz` system: kind, settings, variables, terms.
+
+`engine_to_system(engine, smap)` returns the `ir.System` and the comments
+(descriptions that `.fz` has no field for) to print with it. Whatever the
+engine says that `.fz` cannot say with the same meaning is an error at its
+place in the foreign file (all of them at once, one diagnostic each), never a
+silent approximation. The list of what is missing is `docs/interop.md`.
+
+Decisions (each keeps fuzzylite's results):
+- fuzzylite's settings live on rule blocks (conjunction, disjunction,
+  implication, activation) and on outputs (aggregation, defuzzifier and its
+  resolution); `.fz` has one of each per system. They become system settings
+  when every place that uses one agrees; a setting that no rule uses is
+  irrelevant and does not conflict.
+- `lock-range` is `clip:` (inputs and outputs), always written: the defaults
+  differ. A `default:` outside the range of an output with `lock-range: true`
+  is written clipped, as fuzzylite clips it.
+- `Binary`'s direction only says which side of `start` is 1, so an infinite
+  direction is written `start + 1` (or `start - 1`): `.fz` terms take finite
+  numbers.
+- A TSK output's aggregation only groups repeated activations of one term
+  (fuzzylite 8); with `none`/`UnboundedSum` that is the sum `.fz` computes,
+  and any aggregation is the same when no term is concluded twice.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Dict, List, Optional, Tuple
+
+from .. import ir
+from ..errors import Diagnostic, FzError, SourceMap
+from ..format import format_name
+from . import model as m
+from .model import Pos
+
+MONOTONIC = {"Ramp", "Sigmoid", "SShape", "ZShape", "Concave", "Arc"}
+
+
+def num(x: float) -> ir.Num:
+    return ir.Num(float(x))
+
+
+class Problems:
+    """Diagnostics at places in the foreign file; raised together."""
+
+    def __init__(self, smap: SourceMap):
+        self.smap = smap
+        self.errors: List[Diagnostic] = []
+        self.warnings: List[Diagnostic] = []
+
+    def error(self, msg: str, pos: Pos, hint: Optional[str] = None) -> None:
+        self.errors.append(self.smap.diag(msg, line=pos.line, col=pos.col, width=pos.width,
+                                          hint=hint))
+
+    def missing(self, what: str, pos: Pos) -> None:
+        """A construct fuzzylite has and `.fz` lacks (see docs/interop.md)."""
+        self.error(f"{what}: .fz cannot express this yet", pos,
+                   hint="see docs/interop.md, 'What .fz cannot express yet'")
+
+    def warn(self, msg: str, pos: Pos) -> None:
+        self.warnings.append(self.smap.diag(msg, line=pos.line, col=pos.col, width=pos.width,
+                                            severity="warning"))
+
+    def raise_if_any(self) -> None:
+        if self.errors:
+            raise FzError(self.errors)
+
+
+def check_name(p: Problems, name: str, pos: Pos, what: str) -> bool:
+    try:
+        format_name(name)
+    except ValueError:
+        p.error(f"the {what} name {name!r} cannot be written in a .fz file", pos)
+        return False
+    return True
+
+
+# ---------------------------------------------------------------- kind
+
+
+def output_kind(p: Problems, o: m.Variable) -> Optional[str]:
+    """"mamdani" or "tsk" for one output (None after an error)."""
+    d = o.defuzzifier
+    if d is None:
+        p.error(f"output '{o.name}' has no defuzzifier", o.at("defuzzifier"))
+        return None
+    if d in m.INTEGRAL:
+        return "mamdani"
+    if d not in m.WEIGHTED:
+        p.error(f"unknown defuzzifier '{d}'", o.at("defuzzifier"))
+        return None
+    kinds = {t.kind for t in o.terms}
+    wtype = o.weighted_type or "Automatic"
+    if wtype == "Automatic":
+        if kinds <= {"Constant", "Linear", "Function"}:
+            wtype = "TakagiSugeno"
+        elif kinds <= MONOTONIC:
+            wtype = "Tsukamoto"
+        else:
+            p.missing(f"output '{o.name}': a weighted defuzzifier over membership functions "
+                      f"that are not all monotonic (fuzzylite's inverse Tsukamoto)",
+                      o.at("defuzzifier"))
+            return None
+    if wtype == "Tsukamoto":
+        p.missing(f"output '{o.name}': Tsukamoto inference (a weighted defuzzifier over "
+                  f"monotonic terms)", o.at("defuzzifier"))
+        return None
+    for t in o.terms:
+        if t.kind not in ("Constant", "Linear"):
+            if t.kind == "Function":
+                p.missing(f"term '{t.name}': a Function term (a formula) as a TSK consequent",
+                          t.pos)
+            else:
+                p.missing(f"term '{t.name}': a {t.kind} term on a TakagiSugeno output "
+                          f"(its membership of the activation degree)", t.pos)
+    return "tsk"
+
+
+def system_kind(p: Problems, eng: m.Engine) -> Tuple[str, Optional[int], Dict[str, str]]:
+    kinds = {o.name: output_kind(p, o) for o in eng.outputs}
+    seen = {k for k in kinds.values() if k is not None}
+    if len(seen) > 1:
+        first = next(o for o in eng.outputs if kinds[o.name] == "mamdani")
+        other = next(o for o in eng.outputs if kinds[o.name] == "tsk")
+        p.missing(f"an engine with both Mamdani outputs ('{first.name}') and TakagiSugeno "
+                  f"outputs ('{other.name}') in one system (fuzzylite's hybrid engines)",
+                  other.at("defuzzifier"))
+    kind = "mamdani" if "mamdani" in seen else "tsk"
+    order = None
+    if kind == "tsk":
+        order = 1 if any(t.kind == "Linear" for o in eng.outputs for t in o.terms) else 0
+    return kind, order, kinds
+
+
+# ---------------------------------------------------------------- settings
+
+
+def _agree(p: Problems, what: str, uses: List[Tuple[Optional[str], Pos, str]]) -> Optional[str]:
+    """One value from (value, where, whose) uses, or an error where they differ."""
+    first = None
+    for value, pos, whose in uses:
+        if first is None:
+            first = (value, whose)
+        elif value != first[0]:
+            p.missing(f"{whose} uses {what} {value or 'none'} but {first[1]} uses "
+                      f"{first[0] or 'none'}: one {what} per system in .fz", pos)
+            break
+    return first[0] if first else None
+
+
+def _first(values) -> Optional[str]:
+    """The first value that is set: where nothing uses a setting, any will do."""
+    return next((v for v in values if v is not None), None)
+
+
+def _setting(key: str, word: str) -> ir.Setting:
+    return ir.Setting(key, word)
+
+
+def system_settings(p: Problems, eng: m.Engine, kind: str, uses,
+                    kinds: Dict[str, Optional[str]]) -> List[ir.Setting]:
+    """System settings from blocks and outputs. `uses`: to_ir_rules.Uses (which
+    blocks use and/or/implication, which outputs are concluded, repeated
+    terms); `kinds`: each output's own kind (outputs of the other kind in a
+    hybrid engine are reported already and left out here)."""
+    out: List[ir.Setting] = []
+    outputs = [o for o in eng.outputs if kinds.get(o.name) in (kind, None)]
+    for b in eng.blocks:
+        if b.activation != "General":
+            name = b.activation or "none"
+            p.missing(f"rule block activation '{name}' (fzc activates every rule: General)",
+                      b.at("activation"))
+    for key, attr, table, what in (("and", "conjunction", m.TNORMS, "conjunction"),
+                                   ("or", "disjunction", m.SNORMS, "disjunction")):
+        users = [b for b in eng.blocks if id(b) in uses.blocks_using[what]]
+        for b in users:
+            if getattr(b, attr) is None:
+                p.error(f"a rule uses '{'and' if key == 'and' else 'or'}' but rule block "
+                        f"{_block_name(b)} has {what}: none", uses.first_use[(id(b), what)])
+        value = _agree(p, what, [(getattr(b, attr), b.at(attr), f"rule block {_block_name(b)}")
+                                 for b in users if getattr(b, attr) is not None]) \
+            if users else _first(getattr(b, attr) for b in eng.blocks)
+        if value is not None:
+            out.append(_setting(key, table[value]))
+    if kind == "mamdani":
+        users = [b for b in eng.blocks if id(b) in uses.blocks_using["implication"]]
+        for b in users:
+            if b.implication is None:
+                p.error(f"rule block {_block_name(b)} concludes a Mamdani output but has "
+                        f"implication: none", b.at("implication"))
+        imp = _agree(p, "implication", [(b.implication, b.at("implication"),
+                                         f"rule block {_block_name(b)}")
+                                        for b in users if b.implication is not None]) \
+            if users else _first(b.implication for b in eng.blocks)
+        if imp is not None:
+            out.append(_setting("implication", m.TNORMS[imp]))
+        outs = [o for o in outputs if o.name in uses.concluded]
+        for o in outs:
+            if o.aggregation is None:
+                p.error(f"Mamdani output '{o.name}' has aggregation: none", o.at("aggregation"))
+        agg = _agree(p, "aggregation", [(o.aggregation, o.at("aggregation"), f"output '{o.name}'")
+                                        for o in outs if o.aggregation is not None]) \
+            if outs else _first(o.aggregation for o in outputs)
+        if agg is not None:
+            out.append(_setting("aggregation", m.SNORMS[agg]))
+        d = _agree(p, "defuzzifier", [(o.defuzzifier, o.at("defuzzifier"), f"output '{o.name}'")
+                                      for o in outputs])
+        if d is not None:
+            out.append(_setting("defuzzify", m.INTEGRAL.get(d, "centroid")))
+        res = _agree(p, "resolution", [(str(o.resolution or m.DEFAULT_RESOLUTION),
+                                        o.at("defuzzifier"), f"output '{o.name}'")
+                                       for o in outputs])
+        out.append(ir.Setting("resolution", num(int(res or m.DEFAULT_RESOLUTION))))
+    else:
+        d = _agree(p, "defuzzifier", [(o.defuzzifier, o.at("defuzzifier"), f"output '{o.name}'")
+                                      for o in outputs])
+        if d is not None:
+            out.append(_setting("defuzzify", m.WEIGHTED.get(d, "weighted_average")))
+        for o in outputs:
+            agg = o.aggregation
+            if agg not in (None, "UnboundedSum") and o.name in uses.repeated:
+                term, pos = uses.repeated[o.name]
+                p.missing(f"output '{o.name}' aggregates repeated activations of term "
+                          f"'{term}' with {agg} (fzc sums every rule's share in a TSK output)",
+                          pos)
+    return out
+
+
+def _block_name(b: m.RuleBlock) -> str:
+    return f"'{b.name}'" if b.name else "(unnamed)"
+
+
+# ---------------------------------------------------------------- variables
+
+
+def _range(p: Problems, v: m.Variable) -> Optional[ir.Range]:
+    pos = v.at("range")
+    if not (math.isfinite(v.lo) and math.isfinite(v.hi)):
+        p.missing(f"'{v.name}' has the range [{v.lo}, {v.hi}]: an infinite range", pos)
+        return None
+    if not v.lo < v.hi:
+        if v.role == "output" and not v.lock_range and v.lo == v.hi:
+            p.missing(f"output '{v.name}' has the empty range [{v.lo}, {v.hi}] (fuzzylite "
+                      f"ignores the range of an output that does not lock it; a .fz range "
+                      f"needs lo < hi)", pos)
+        else:
+            p.error(f"'{v.name}' has an empty or inverted range [{v.lo}, {v.hi}]", pos)
+        return None
+    return ir.Range(num(v.lo), num(v.hi))
+
+
+def convert_term(p: Problems, t: m.Term, where: str, n_inputs: int) -> Optional[ir.Term]:
+    """One term; where: "input", "mamdani" or "tsk" (the owner's role)."""
+    if not check_name(p, t.name, t.pos, "term"):
+        return None
+    fz, _ = m.TERM_KINDS.get(t.kind, (None, 0))
+    if t.kind == "Function":
+        p.missing(f"term '{t.name}': a Function term (a formula)", t.pos)
+        return None
+    if fz is None:
+        p.missing(f"term '{t.name}': the {t.kind} term kind", t.pos)
+        return None
+    if t.height != 1.0:
+        p.missing(f"term '{t.name}': a term height ({t.height}) other than 1", t.pos)
+        return None
+    output_only = t.kind in ("Constant", "Linear")
+    if where == "tsk" and not output_only:
+        return None  # reported by output_kind
+    if where != "tsk" and output_only:
+        whose = "an input" if where == "input" else "a Mamdani output"
+        p.missing(f"term '{t.name}': a {t.kind} term as a membership function of {whose}",
+                  t.pos)
+        return None
+    params = list(t.params)
+    if any(math.isnan(x) for x in params):
+        p.error(f"term '{t.name}' has a nan parameter", t.pos)
+        return None
+    if t.kind == "Binary" and math.isfinite(params[0]) and math.isinf(params[1]):
+        params[1] = params[0] + (1.0 if params[1] > 0 else -1.0)
+    if t.kind == "Linear":
+        if len(params) not in (n_inputs, n_inputs + 1):
+            p.error(f"Linear term '{t.name}' has {len(params)} coefficients; the engine has "
+                    f"{n_inputs} inputs, so it takes {n_inputs} or {n_inputs + 1} "
+                    f"(the constant last)", t.pos)
+            return None
+        const = params[n_inputs] if len(params) > n_inputs else 0.0
+        params = [const] + params[:n_inputs]
+    if t.kind == "Discrete" and (len(params) < 2 or len(params) % 2):
+        p.error(f"Discrete term '{t.name}' needs pairs of x y values", t.pos)
+        return None
+    if not all(math.isfinite(x) for x in params):
+        p.missing(f"term '{t.name}': an infinite parameter in a {t.kind} term", t.pos)
+        return None
+    return ir.Term(t.name, fz, tuple(num(x) for x in params))
+
+
+def _terms(p: Problems, v: m.Variable, where: str, n_inputs: int) -> Tuple[ir.Term, ...]:
+    """A variable's terms. A name given twice: fuzzylite's rules use the last
+    definition, so the earlier ones can never be used and are left out."""
+    last = {t.name: k for k, t in enumerate(v.terms)}
+    out = []
+    for k, t in enumerate(v.terms):
+        if last[t.name] != k:
+            p.warn(f"'{v.name}' defines the term '{t.name}' again on line "
+                   f"{v.terms[last[t.name]].pos.line}; fuzzylite uses the last definition, so "
+                   f"this one is left out", t.pos)
+            continue
+        c = convert_term(p, t, where, n_inputs)
+        if c is not None:
+            out.append(c)
+    return tuple(out)
+
+
+def _yes(b: bool) -> str:
+    return "yes" if b else "no"
+
+
+def convert_input(p: Problems, v: m.Variable, n_inputs: int) -> Optional[ir.Input]:
+    if not v.enabled:
+        p.missing(f"input '{v.name}' is disabled (enabled: false)", v.at("enabled"))
+    rng = _range(p, v)
+    terms = _terms(p, v, "input", n_inputs)
+    if rng is None:
+        return None
+    return ir.Input((v.name,), range=rng, doc=v.description,
+                    settings=(_setting("clip", _yes(v.lock_range)),), terms=terms)
+
+
+def convert_output(p: Problems, v: m.Variable, kind: str, n_inputs: int) -> Optional[ir.Output]:
+    if not v.enabled:
+        p.missing(f"output '{v.name}' is disabled (enabled: false)", v.at("enabled"))
+    if v.lock_previous:
+        p.missing(f"output '{v.name}': lock-previous (keep the last value when no rule "
+                  f"fires; .fz evaluates every row on its own)", v.at("lock-previous"))
+    rng = _range(p, v)
+    terms = _terms(p, v, kind, n_inputs)
+    if rng is None:
+        return None
+    default = v.default
+    if v.lock_range and not math.isnan(default):
+        default = min(max(default, v.lo), v.hi)
+    settings = (ir.Setting("default", num(default)), _setting("clip", _yes(v.lock_range)))
+    return ir.Output(v.name, range=rng, doc=v.description, settings=settings, terms=terms)

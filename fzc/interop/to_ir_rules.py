@@ -1,0 +1,243 @@
+"""An engine's rule blocks as `.fz` rules, and what they use.
+
+`Uses.of(engine)` finds which blocks use `and`, `or` and implication, which
+outputs are concluded, and which TSK terms are concluded more than once: the
+settings (to_ir.py) only have to agree where they are used.
+
+`RuleConverter` turns rules into `ir.Rule`s in fuzzylite's activation order
+(blocks in order, rules in order). A condition on an *output*
+(`if Power is LOW then ...`, an engine whose outputs feed other rules) means,
+in fuzzylite, the degree to which the rules activated before it concluded that
+term; it becomes a named condition (`let Power_is_LOW = Ambient is BRIGHT`)
+when that is exactly expressible: the contributing rules have weight 1 and
+several contributors are combined by the output's aggregation, which must then
+be the system's `or`. Otherwise it is reported.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Set, Tuple
+
+from .. import ir
+from ..format import KEYWORDS
+from . import model as m
+from .model import Pos
+from .to_ir import Problems, check_name, num
+
+
+@dataclass
+class Uses:
+    blocks_using: Dict[str, Set[int]] = field(default_factory=lambda: {
+        "conjunction": set(), "disjunction": set(), "implication": set()})
+    first_use: Dict[Tuple[int, str], Pos] = field(default_factory=dict)
+    concluded: Set[str] = field(default_factory=set)
+    repeated: Dict[str, Tuple[str, Pos]] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, eng: m.Engine, kinds: Dict[str, Optional[str]]) -> "Uses":
+        """`kinds`: each output's kind ("mamdani", "tsk" or None)."""
+        u = cls()
+        count: Dict[Tuple[str, str], int] = {}
+        for b in eng.blocks:
+            for r in b.rules:
+                u._walk(b, r.antecedent)
+                if any(kinds.get(c.var) == "mamdani" for c in r.consequents):
+                    u.blocks_using["implication"].add(id(b))
+                for c in r.consequents:
+                    u.concluded.add(c.var)
+                    key = (c.var, c.term)
+                    count[key] = count.get(key, 0) + 1
+                    if count[key] == 2 and c.var not in u.repeated:
+                        u.repeated[c.var] = (c.term, c.term_pos if c.term_pos.line else c.pos)
+        return u
+
+    def _walk(self, b: m.RuleBlock, n: m.Node) -> None:
+        if isinstance(n, m.Op):
+            what = "conjunction" if n.op == "and" else "disjunction"
+            self.blocks_using[what].add(id(b))
+            self.first_use.setdefault((id(b), what), n.pos)
+            self._walk(b, n.left)
+            self._walk(b, n.right)
+        elif isinstance(n, m.Group):
+            self._walk(b, n.inner)
+        elif isinstance(n, m.Not):
+            self._walk(b, n.operand)
+
+
+class RuleConverter:
+    """Rules of an engine as `.fz` (see the module doc)."""
+
+    def __init__(self, p: Problems, eng: m.Engine, taken: Set[str]):
+        self.p = p
+        self.eng = eng
+        self.inputs = {v.name: v for v in eng.inputs}
+        self.outputs = {v.name: v for v in eng.outputs}
+        self.taken = set(taken)
+        self.lets: List[ir.Let] = []
+        self.let_for: Dict[Tuple[str, str, int], str] = {}
+        self.contrib: Dict[Tuple[str, str], List[Tuple[ir.Expr, Optional[float], Pos]]] = {}
+        self.needs_or: List[Tuple[str, Pos]] = []  # (aggregation word, where) of chained lets
+        self.position = 0
+        self.plan: Dict[int, str] = {}
+
+    # ------------------------------------------------------------ conditions
+    def condition(self, n: m.Node) -> Optional[ir.Expr]:
+        if isinstance(n, m.Group):  # parentheses around one proposition mean nothing
+            inner = self.condition(n.inner)
+            if inner is None or isinstance(inner, (ir.Is, ir.Var, ir.Not, ir.Paren)):
+                return inner
+            return ir.Paren(inner)
+        if isinstance(n, m.Not):
+            inner = self.condition(n.operand)
+            return None if inner is None else ir.Not(inner)
+        if isinstance(n, m.Op):
+            left, right = self.condition(n.left), self.condition(n.right)
+            if left is None or right is None:
+                return None
+            cls = ir.And if n.op == "and" else ir.Or
+            ops = left.operands if isinstance(left, cls) else (left,)
+            return cls(ops + (right,))
+        return self._prop(n)
+
+    def _prop(self, n: m.Prop) -> Optional[ir.Expr]:
+        if n.var in self.outputs:
+            return self._chained(n)
+        v = self.inputs.get(n.var)
+        if v is None:
+            self.p.error(f"unknown variable '{n.var}'", n.pos)
+            return None
+        if n.term is None:
+            self.p.missing(f"'{n.var} is any' (a condition on no term, always 1)", n.pos)
+            return None
+        if n.term not in {t.name for t in v.terms}:
+            self.p.error(f"input '{n.var}' has no term '{n.term}'", n.term_pos)
+            return None
+        return ir.Is(n.var, n.term, tuple(n.hedges))
+
+    def _chained(self, n: m.Prop) -> Optional[ir.Expr]:
+        o = self.outputs[n.var]
+        if n.term is None or n.term not in {t.name for t in o.terms}:
+            if n.term is None:
+                self.p.missing(f"'{n.var} is any' (a condition on no term)", n.pos)
+            else:
+                self.p.error(f"output '{n.var}' has no term '{n.term}'", n.term_pos)
+            return None
+        hedges = tuple(n.hedges)
+        if hedges and hedges != ("not",):
+            self.p.missing(f"the hedge '{' '.join(hedges)}' on output '{n.var}' in a condition "
+                           f"(a named condition takes only 'not')", n.pos)
+            return None
+        got = self.contrib.get((n.var, n.term), [])
+        if not got:
+            self.p.missing(f"a condition on output '{n.var}' is '{n.term}' before any rule "
+                           f"concludes it (its degree is 0 here)", n.pos)
+            return None
+        for _, w, pos in got:
+            if w is not None and w != 1.0:
+                self.p.missing(f"a condition on output '{n.var}' is '{n.term}', concluded by "
+                               f"a rule of weight {w} (a named condition has no weight)", n.pos)
+                return None
+        if len(got) > 1:
+            self.needs_or.append((m.SNORMS[o.aggregation or "UnboundedSum"], n.pos))
+        name = self._let(n.var, n.term, [e for e, _, _ in got])
+        ref: ir.Expr = ir.Var(name)
+        return ir.Not(ref) if hedges else ref
+
+    def _let(self, out: str, term: str, parts: List[ir.Expr]) -> str:
+        key = (out, term, len(parts))
+        if key in self.let_for:
+            return self.let_for[key]
+        base = f"{out}_is_{term}"
+        name, k = base, 2
+        while name in self.taken:
+            name, k = f"{base}_{k}", k + 1
+        self.taken.add(name)
+        wrapped = [e if isinstance(e, (ir.Is, ir.Var, ir.Paren, ir.Not)) else ir.Paren(e)
+                   for e in parts]
+        expr = ir.strip_parens(parts[0]) if len(parts) == 1 else ir.Or(tuple(wrapped))
+        doc = f"'{out} is {term}' as the rules above conclude it (fuzzylite)"
+        self.lets.append(ir.Let(name, expr, doc=doc))
+        self.let_for[key] = name
+        return name
+
+    # ------------------------------------------------------------ rules
+    def rule(self, r: m.Rule) -> Optional[ir.Rule]:
+        cond = self.condition(r.antecedent)
+        cons = []
+        ok = cond is not None
+        for c in r.consequents:
+            o = self.outputs.get(c.var)
+            if o is None:
+                what = "an input" if c.var in self.inputs else "not a variable"
+                self.p.error(f"'{c.var}' is {what}: a rule concludes an output", c.pos)
+                ok = False
+                continue
+            if c.term not in {t.name for t in o.terms}:
+                self.p.error(f"output '{c.var}' has no term '{c.term}'", c.term_pos)
+                ok = False
+                continue
+            if c.hedges:
+                self.p.missing(f"the hedge '{' '.join(c.hedges)}' in a conclusion (fuzzylite "
+                               f"applies it to the rule's activation degree, .fz to the "
+                               f"term's membership)", c.pos)
+                ok = False
+                continue
+            cons.append(ir.IsTerm(c.var, c.term))
+        if r.weight is not None and r.weight != r.weight:
+            self.p.error("the rule weight is nan", r.weight_pos)
+            ok = False
+        if not ok:
+            return None
+        for c in r.consequents:
+            self.contrib.setdefault((c.var, c.term), []).append((cond, r.weight, r.pos))
+        weight = None if r.weight is None or r.weight == 1.0 else num(r.weight)
+        return ir.Rule(self._label(r), cond, tuple(cons), weight)
+
+    def _label(self, r: m.Rule) -> Optional[str]:
+        self.position += 1
+        return self.plan.get(self.position)
+
+    def plan_labels(self) -> None:
+        """FCL rule labels, kept where they are .fz labels, unique among the
+        labels of the system (a rule without one is labelled by its position)."""
+        rules = [r for b in self.eng.blocks for r in b.rules]
+        final = [r.label or str(k) for k, r in enumerate(rules, start=1)]
+        good = re.compile(r"[A-Za-z_]\w*|\d+(\.\d*)?")
+        if any(r.label for r in rules):
+            if len(set(final)) == len(final) and all(
+                    good.fullmatch(x) and x not in KEYWORDS for x in final):
+                self.plan = {k: x for k, x in enumerate(final, start=1) if x != str(k)}
+            else:
+                first = next(r for r in rules if r.label)
+                self.p.warn("the rule labels are left out: .fz labels are names or numbers, "
+                            "unique in a system", first.pos)
+
+    def blocks(self) -> List[ir.Item]:
+        """Rules as body items: one unnamed block's rules stand alone; else blocks."""
+        eng = self.eng
+        items: List[ir.Item] = []
+        alone = len(eng.blocks) == 1 and not eng.blocks[0].name
+        names: Set[str] = set()
+        self.plan_labels()
+        for i, b in enumerate(eng.blocks):
+            if not b.enabled:
+                self.p.missing(f"rule block {b.name or i + 1} is disabled (enabled: false)",
+                               b.at("enabled"))
+            rules = [x for x in (self.rule(r) for r in b.rules) if x is not None]
+            if alone:
+                items.extend(rules)
+                continue
+            name = b.name or f"block{i + 1}"
+            if not check_name(self.p, name, b.pos, "rule block"):
+                continue
+            if name in names:
+                self.p.error(f"two rule blocks are named '{name}'", b.pos)
+                continue
+            names.add(name)
+            if not b.rules:
+                self.p.warn(f"rule block '{name}' has no rules: it is left out", b.pos)
+                continue
+            items.append(ir.Block(name, (), tuple(rules)))
+        return items

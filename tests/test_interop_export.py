@@ -1,0 +1,179 @@
+"""Export: what each format carries, what it cannot (an error naming it, or
+--lossy), and the rule files in rules/ round-tripped through each format
+they fit with the same outputs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fzc
+from fzc import interop
+from fzc.compile.ref_tables import Tables
+from fzc.errors import FzError
+from fzc.interop.exports import plan
+
+from conftest import RULES
+
+FORMATS = ("fll", "fis", "fcl")
+# which formats each rule file fits: exported (--lossy for what only documents:
+# units, docs, expect lines, tune) with nothing dropped that changes an output
+FITS = {"flc2.fz": FORMATS, "flc1_avoid.fz": FORMATS, "flc1_select.fz": ()}
+
+
+def sample(module, n=400, seed=0):
+    t = Tables(module.system())
+    names = [x for d in module.system().input_decls for x in d.names]
+    lo = [t.vars[x].range[0] for x in names]
+    hi = [t.vars[x].range[1] for x in names]
+    return np.random.default_rng(seed).uniform(lo, hi, size=(n, len(names)))
+
+
+def fits(text: str, fmt: str) -> bool:
+    try:
+        _, dropped, _ = plan(text, fmt)
+    except FzError:
+        return False
+    return not any(d.changes_outputs for d in dropped)
+
+
+@pytest.mark.parametrize("name", sorted(FITS))
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_rule_files_round_trip_through_each_format_they_fit(name, fmt):
+    text = (RULES / name).read_text()
+    assert fits(text, fmt) == (fmt in FITS[name])
+    if fmt not in FITS[name]:
+        with pytest.raises(FzError):
+            interop.export_text(text, fmt, name, lossy=True)
+        return
+    out = interop.export_text(text, fmt, name, lossy=True)
+    assert all(not d.severity == "error" for d in out.warnings)
+    again = fzc.load_text(interop.import_text(out.text, name + "." + fmt).text)
+    before = fzc.load_text(text)
+    k1, k2 = before.compile(backend="reference"), again.compile(backend="reference")
+    assert k1.inputs == k2.inputs and k1.outputs == k2.outputs
+    X = sample(before)
+    a, b = k1.batch(X), k2.batch(X)
+    # equal but for gauss(c, w) = Gaussian(c, w / sqrt 2): rounding in the last bits
+    assert np.allclose(a, b, rtol=1e-12, atol=1e-12) and (np.isnan(a) == np.isnan(b)).all()
+
+
+@pytest.mark.parametrize("name", ["flc2.fz", "flc1_avoid.fz"])
+def test_fuzzylite_reads_the_exported_fll_with_the_same_outputs(name):
+    fl = pytest.importorskip("fuzzylite")
+    text = (RULES / name).read_text()
+    eng = fl.FllImporter().from_string(interop.export_text(text, "fll", name, lossy=True).text)
+    mod = fzc.load_text(text)
+    X = sample(mod)
+    for j, v in enumerate(eng.input_variables):
+        v.value = X[:, j]
+    eng.process()
+    got = np.column_stack([v.value for v in eng.output_variables])
+    assert np.allclose(got, mod.compile(backend="reference").batch(X), rtol=1e-12, atol=1e-12)
+
+
+def test_what_only_documents_is_named_and_dropped_only_when_asked():
+    text = (RULES / "flc2.fz").read_text()
+    with pytest.raises(FzError) as e:
+        interop.export_text(text, "fll", "flc2.fz")
+    msgs = [d.message for d in e.value.diagnostics]
+    assert "FLL cannot carry: the unit 'm' of 'D1'" in msgs
+    assert any("expect line" in m for m in msgs) and any("tune section" in m for m in msgs)
+    assert all(d.path == "flc2.fz" and d.line > 0 for d in e.value.diagnostics)
+    got = interop.export_text(text, "fll", "flc2.fz", lossy=True)
+    assert len(got.warnings) == len(msgs)
+    assert all(w.severity == "warning" and w.message.startswith("dropped: ")
+               for w in got.warnings)
+
+
+MIRRORED = """\
+system m: tsk 1
+  input a, b in [0, 1]
+    lo = gauss(0, 0.5)
+    hi = gauss(1, 0.5)
+  let both = a is hi and b is hi
+  output y in [-5, 5]
+    clip: no
+  block side(x = a)
+    rule: if x is lo then y = 1 + 2*x
+    rule: if x is hi and not both then y = -1
+  block other = mirror side(x = b), negate y
+"""
+
+
+def test_blocks_mirrors_and_named_conditions_are_written_out():
+    fll = interop.export_text(MIRRORED, "fll", lossy=True).text
+    assert "RuleBlock: side" in fll and "RuleBlock: other" in fll
+    assert "rule: if a is lo then y is rule_1" in fll
+    assert "rule: if b is lo then y is rule_other_1" in fll
+    assert "term: rule_other_1 Linear 0 -2 -1" in fll  # -(1 + 2*b), constant last
+    # not (a and b) with product/max is not exact: refused, or dropped
+    with pytest.raises(FzError) as e:
+        interop.export_text(MIRRORED, "fll", "m.fz")
+    assert "rule 2: 'not' of an and" in str(e.value)
+    dual = MIRRORED.replace("system m: tsk 1", "system m: tsk 1\n  or: probor")
+    fll = interop.export_text(dual, "fll").text
+    assert "rule: if a is hi and (a is not hi or b is not hi) then y is rule_2" in fll
+    a = fzc.load_text(dual).compile(backend="reference")
+    b = fzc.load_text(interop.import_text(fll, "m.fll").text).compile(backend="reference")
+    X = np.random.default_rng(3).uniform(0, 1, (300, 2))
+    assert np.allclose(a.batch(X), b.batch(X), rtol=1e-12, atol=1e-12)
+
+
+def test_a_derived_input_is_refused_or_dropped_with_the_rules_that_read_it():
+    text = """\
+system d: tsk 0
+  input a in [0, 1]
+    lo = gauss(0, 0.5)
+  let twice in [0, 2] = 2*a
+    big = ramp(0, 2)
+  output y in [0, 1]
+  rule: if a is lo then y = 0
+  rule: if twice is big then y = 1
+"""
+    with pytest.raises(FzError) as e:
+        interop.export_text(text, "fll", "d.fz")
+    assert [d.line for d in e.value.diagnostics] == [4, 8]
+    got = interop.export_text(text, "fll", "d.fz", lossy=True)
+    assert "twice" not in got.text and got.text.count("rule:") == 1
+
+
+def test_a_classify_system_cannot_be_exported_at_all():
+    with pytest.raises(FzError) as e:
+        interop.export_text((RULES / "flc1_select.fz").read_text(), "fll",
+                            "flc1_select.fz", lossy=True)
+    assert "classifies" in str(e.value) and e.value.diagnostics[0].line > 0
+
+
+def test_names_a_format_cannot_spell_stop_the_export():
+    text = "system s: tsk 0\n  input `my x` in [0, 1]\n    lo = gauss(0, 1)\n" \
+           "  output y in [0, 1]\n  rule: if `my x` is lo then y = 1\n"
+    with pytest.raises(FzError) as e:
+        interop.export_text(text, "fll", lossy=True)
+    assert "'my x' is not an identifier" in str(e.value)
+    with pytest.raises(FzError) as e:
+        interop.export_text(text.replace("`my x`", "TERM"), "fcl", lossy=True)
+    assert "reserved word in FCL" in str(e.value)
+
+
+def test_a_conclusions_hedge_is_refused_because_fuzzylite_means_something_else():
+    text = """\
+system h: mamdani
+  input a in [0, 1]
+    lo = triangle(0, 0, 1)
+  output y in [0, 1]
+    small = triangle(0, 0, 1)
+  rule: if a is lo then y is very small
+"""
+    with pytest.raises(FzError) as e:
+        interop.export_text(text, "fll", "h.fz")
+    assert "the hedge 'very' in its conclusion" in str(e.value)
+
+
+def test_several_systems_need_one_named():
+    text = "system a: tsk 0\n  input x in [0, 1]\n  output y in [0, 1]\n\n" \
+           "system b: tsk 0\n  input x in [0, 1]\n  output y in [0, 1]\n"
+    with pytest.raises(FzError) as e:
+        interop.export_text(text, "fll", "two.fz")
+    assert "has 2 systems" in str(e.value)
+    assert "Engine: b" in interop.export_text(text, "fll", "two.fz", system="b").text

@@ -1,0 +1,198 @@
+"""IEC 61131-7 FCL import and export: the standard, jFuzzyLogic's and fuzzylite's dialects."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fzc
+from fzc import interop
+from fzc.errors import FzError
+
+# the standard's example: points, singletons, COGS (a TSK system of order 0)
+STANDARD = """\
+FUNCTION_BLOCK Fuzzy_FB
+VAR_INPUT
+    temp : REAL;
+    pressure : REAL;
+END_VAR
+VAR_OUTPUT
+    valve : REAL;
+END_VAR
+FUZZIFY temp
+    TERM cold := (3, 1) (27, 0);
+    TERM hot := (3, 0) (27, 1);
+END_FUZZIFY
+FUZZIFY pressure
+    TERM low := (55, 1) (95, 0);
+    TERM high := (55, 0) (95, 1);
+END_FUZZIFY
+DEFUZZIFY valve
+    TERM drainage := -100;
+    TERM closed := 0;
+    TERM inlet := 100;
+    ACCU := MAX;
+    METHOD := COGS;
+    DEFAULT := 0;
+END_DEFUZZIFY
+RULEBLOCK No1
+    AND := MIN;
+    RULE 1: IF temp IS cold AND pressure IS low THEN valve IS inlet;
+    RULE 2: IF temp IS cold AND pressure IS high THEN valve IS closed WITH 0.8;
+    RULE 3: IF temp IS hot AND pressure IS low THEN valve IS closed;
+    RULE 4: IF temp IS hot AND pressure IS high THEN valve IS drainage;
+END_RULEBLOCK
+END_FUNCTION_BLOCK
+"""
+
+# jFuzzyLogic's tipper: lower-case kinds, ACCU in the RULEBLOCK, OR implied by AND
+JFL = """\
+/* jFuzzyLogic's example */
+FUNCTION_BLOCK tipper
+VAR_INPUT service : REAL; food : REAL; END_VAR
+VAR_OUTPUT tip : REAL; END_VAR
+FUZZIFY service
+    TERM poor := gauss 0 1.5;
+    TERM good := gbell 2 4 5;
+    TERM excellent := sigm 2 8;
+    RANGE := (0 .. 10);
+END_FUZZIFY
+FUZZIFY food
+    TERM rancid := trian 0 1 3;
+    TERM delicious := trape 7 9 10 10;
+    RANGE := (0 .. 10);
+END_FUZZIFY
+DEFUZZIFY tip
+    TERM cheap := (0,0) (5,1) (10,0);
+    TERM average := (10,0) (15,1) (20,0);
+    TERM generous := (20,0) (25,1) (30,0);
+    METHOD : COG;
+    DEFAULT := 0;
+    RANGE := (0 .. 30);
+END_DEFUZZIFY
+RULEBLOCK No1
+    AND : MIN;   // and so OR : MAX
+    ACT : MIN;
+    ACCU : MAX;
+    RULE 1 : IF service IS poor OR food IS rancid THEN tip IS cheap;
+    RULE 2 : IF service IS good THEN tip IS average;
+    RULE 3 : IF service IS excellent AND food IS delicious
+             THEN tip IS generous WITH 0.5;
+END_RULEBLOCK
+END_FUNCTION_BLOCK
+"""
+
+JFL_AS_FLL = """\
+Engine: tipper
+InputVariable: service
+  range: 0 10
+  lock-range: false
+  term: poor Gaussian 0 1.5
+  term: good Bell 5 2 4
+  term: excellent Sigmoid 8 2
+InputVariable: food
+  range: 0 10
+  lock-range: false
+  term: rancid Triangle 0 1 3
+  term: delicious Trapezoid 7 9 10 10
+OutputVariable: tip
+  range: 0 30
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid
+  default: 0
+  lock-previous: false
+  term: cheap Discrete 0 0 5 1 10 0
+  term: average Discrete 10 0 15 1 20 0
+  term: generous Discrete 20 0 25 1 30 0
+RuleBlock: No1
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: Minimum
+  activation: General
+  rule: if service is poor or food is rancid then tip is cheap
+  rule: if service is good then tip is average
+  rule: if service is excellent and food is delicious then tip is generous with 0.5
+"""
+
+
+def imp(text, path="t.fcl"):
+    return interop.import_text(text, path)
+
+
+def test_the_standards_example_needs_tsk_aggregation():
+    # ACCU MAX over a singleton concluded twice: its weight is the larger activation
+    with pytest.raises(FzError) as e:
+        imp(STANDARD)
+    d = e.value.diagnostics[0]
+    assert "aggregates repeated activations of term 'closed' with Maximum" in d.message
+    assert (d.line, d.col) == (29, 62)
+
+
+def test_the_standards_example_is_a_tsk_system_of_singletons():
+    got = imp(STANDARD.replace("ACCU := MAX;", "ACCU := SUM;"))
+    assert "system Fuzzy_FB: tsk 0" in got.text
+    assert "drainage = constant(-100)" in got.text and "cold = discrete(3, 1, 27, 0)" in got.text
+    assert "rule: if temp is cold and pressure is high then valve is closed with 0.8" in got.text
+    # no RANGE: the span of the terms, said once per variable
+    assert len(got.warnings) == 3 and "has no RANGE" in got.warnings[0].message
+    k = fzc.load_text(got.text).compile(backend="reference")
+    assert k.batch(np.array([[3.0, 55.0]]))[0, 0] == 100
+
+
+def test_jfuzzylogic_dialect_reads_as_its_fll_twin():
+    assert imp(JFL).file == interop.import_text(JFL_AS_FLL, "tipper.fll").file
+
+
+def test_export_to_fcl_and_back_keeps_system_labels_and_outputs():
+    fz = imp(JFL).text
+    fcl = interop.export_text(fz, "fcl").text
+    assert "TERM poor := Gaussian 0 1.5;" in fcl and "TERM cheap := (0, 0) (5, 1) (10, 0);" in fcl
+    assert "RULE 3 : IF service IS excellent AND food IS delicious THEN tip IS generous " \
+           "WITH 0.5;" in fcl
+    assert imp(fcl).file == imp(JFL).file
+    labelled = fz.replace("rule: if service is good", "rule good: if service is good")
+    back = imp(interop.export_text(labelled, "fcl").text).text
+    assert "rule good: if service is good" in back
+
+
+def test_not_of_a_condition_is_kept_in_fcl_and_pushed_inward_for_fll():
+    fz = imp(JFL.replace("IF service IS good THEN",
+                         "IF NOT (service IS good OR food IS rancid) THEN")).text
+    assert "rule: if not (service is good or food is rancid) then tip is average" in fz
+    assert "IF NOT (service IS good OR food IS rancid)" in interop.export_text(fz, "fcl").text
+    fll = interop.export_text(fz, "fll").text
+    assert "if (service is not good and food is not rancid) then" in fll
+
+
+def test_not_is_only_pushed_inward_when_or_is_the_dual_of_and():
+    fz = imp(JFL.replace("IF service IS good THEN",
+                         "IF NOT (service IS good OR food IS rancid) THEN")
+             .replace("AND : MIN;", "AND : PROD; OR : MAX;")).text
+    with pytest.raises(FzError) as e:
+        interop.export_text(fz, "fll", "t.fz")
+    assert "'not' of an or (exact only when or is the dual of and" in str(e.value)
+
+
+@pytest.mark.parametrize("change, message, at", [
+    (("FUZZIFY food", "FUZZIFY drink"), "'drink' is not declared in VAR_INPUT", "drink"),
+    (("TERM rancid := trian 0 1 3;", "TERM rancid := trian 0 1;"), "TRIAN takes 3", "trian"),
+    (("TERM rancid := trian 0 1 3;", "TERM rancid := blob 0 1 3;"), "unknown term kind",
+     "blob"),
+    (("METHOD : COG;", "METHOD : MIDDLE;"), "unknown METHOD 'MIDDLE'", "MIDDLE"),
+    (("ACT : MIN;", "ACT : SMALL;"), "unknown ACT operator", "SMALL"),
+    (("THEN tip IS generous WITH 0.5", "THEN tip IS generous WITH lots"),
+     "the weight must be a number", "lots"),
+    (("AND food IS delicious\n", "AND food delicious\n"), "expected 'IS'", "delicious\n"),
+    (("END_FUZZIFY\nDEFUZZIFY", "END_FUZZIFY\nTHINGS"), "expected a section", "THINGS"),
+])
+def test_a_bad_fcl_file_is_an_error_at_path_line_col(change, message, at):
+    text = JFL.replace(*change)
+    off = text.index(at, text.index(change[1]))
+    line = text[:off].count("\n") + 1
+    col = off - text.rfind("\n", 0, off)
+    with pytest.raises(FzError) as e:
+        imp(text, "bad.fcl")
+    d = e.value.diagnostics[0]
+    assert message in d.message
+    assert (d.path, d.line, d.col) == ("bad.fcl", line, col)

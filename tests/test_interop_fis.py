@@ -1,0 +1,213 @@
+"""MATLAB .fis import and export: mamfis and sugfis, every rule encoding."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fzc
+from fzc import interop
+from fzc.errors import FzError
+
+TIPPER_FIS = """\
+[System]
+Name='tipper'
+Type='mamdani'
+Version=2.0
+NumInputs=2
+NumOutputs=1
+NumRules=3
+AndMethod='min'
+OrMethod='max'
+ImpMethod='min'
+AggMethod='max'
+DefuzzMethod='centroid'
+
+[Input1]
+Name='service'
+Range=[0 10]
+NumMFs=3
+MF1='poor':'gaussmf',[1.5 0]
+MF2='good':'gaussmf',[1.5 5]
+MF3='excellent':'gaussmf',[1.5 10]
+
+[Input2]
+Name='food'
+Range=[0 10]
+NumMFs=2
+MF1='rancid':'trapmf',[0 0 1 3]
+MF2='delicious':'trapmf',[7 9 10 10]
+
+[Output1]
+Name='tip'
+Range=[0 30]
+NumMFs=3
+MF1='cheap':'trimf',[0 5 10]
+MF2='average':'trimf',[10 15 20]
+MF3='generous':'trimf',[20 25 30]
+
+[Rules]
+1 1, 1 (1) : 2
+2 0, 2 (1) : 1
+3 2, 3 (1) : 2
+"""
+
+# the same engine as fuzzylite ships it (mamdani/matlab/tipper.fll)
+TIPPER_FLL = """\
+Engine: tipper
+InputVariable: service
+  range: 0.000 10.000
+  lock-range: false
+  term: poor Gaussian 0.000 1.500
+  term: good Gaussian 5.000 1.500
+  term: excellent Gaussian 10.000 1.500
+InputVariable: food
+  range: 0.000 10.000
+  lock-range: false
+  term: rancid Trapezoid 0.000 0.000 1.000 3.000
+  term: delicious Trapezoid 7.000 9.000 10.000 10.000
+OutputVariable: tip
+  range: 0.000 30.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid
+  default: nan
+  lock-previous: false
+  term: cheap Triangle 0.000 5.000 10.000
+  term: average Triangle 10.000 15.000 20.000
+  term: generous Triangle 20.000 25.000 30.000
+RuleBlock:
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: Minimum
+  activation: General
+  rule: if service is poor or food is rancid then tip is cheap
+  rule: if service is good then tip is average
+  rule: if service is excellent or food is delicious then tip is generous
+"""
+
+VERBOSE = """\
+If (service is poor) or (food is rancid) then (tip is cheap) (1)
+If (service is good) then (tip is average) (1)
+If (service is excellent) or (food is delicious) then (tip is generous) (1)
+"""
+SYMBOLIC = """\
+service==poor | food==rancid => tip=cheap (1)
+service==good => tip=average (1)
+service==excellent | food==delicious => tip=generous (1)
+"""
+
+SUGENO = """\
+[System]
+Name='lin'
+Type='sugeno'
+NumInputs=2
+NumOutputs=1
+AndMethod='prod'
+OrMethod='probor'
+ImpMethod='prod'
+AggMethod='max'
+DefuzzMethod='wtsum'
+
+[Input1]
+Name='a'
+Range=[0 1]
+MF1='lo':'sigmf',[-10 0.5]
+MF2='hi':'gbellmf',[0.2 2 1]
+
+[Input2]
+Name='b'
+Range=[-1 1]
+MF1='mid':'gauss2mf',[0.1 -0.2 0.3 0.2]
+MF2='any':'dsigmf',[5 -0.5 5 0.5]
+
+[Output1]
+Name='y'
+Range=[-5 5]
+MF1='k':'constant',[2]
+MF2='l':'linear',[1 -2 0.5]
+
+[Rules]
+1 -1, 1 (0.5) : 1
+2.2 2, 2 (1) : 1
+1 0, 2 (1) : 1
+"""
+
+
+def imp(text, path="t.fis"):
+    return interop.import_text(text, path)
+
+
+def test_a_fis_file_reads_as_fuzzylite_reads_its_fll_twin():
+    assert imp(TIPPER_FIS).file == interop.import_text(TIPPER_FLL, "tipper.fll").file
+
+
+@pytest.mark.parametrize("rules", [VERBOSE, SYMBOLIC], ids=["verbose", "symbolic"])
+def test_every_rule_encoding_gives_the_same_system(rules):
+    text = TIPPER_FIS.split("[Rules]")[0] + "[Rules]\n" + rules
+    assert imp(text).file == imp(TIPPER_FIS).file
+
+
+def test_sugfis_maps_matlab_parameter_orders_and_codes():
+    got = imp(SUGENO).text
+    assert "system lin: tsk 1" in got and "defuzzify: weighted_sum" in got
+    assert "lo = sigmoid(0.5, -10)" in got          # sigmf [a c]
+    assert "hi = bell(1, 0.2, 2)" in got            # gbellmf [a b c]
+    assert "mid = gaussian_product(-0.2, 0.1, 0.2, 0.3)" in got  # gauss2mf [s1 c1 s2 c2]
+    assert "`any` = sigmoid_difference(-0.5, 5, 5, 0.5)" in got
+    assert "l = linear(0.5, 1, -2)" in got          # constant last in FIS, first in .fz
+    assert "rule: if a is lo and b is not mid then y is k with 0.5" in got
+    assert "rule: if a is very hi and b is `any` then y is l" in got  # 2.2: very
+    assert "rule: if a is lo then y is l" in got    # 0: the input takes no part
+    fzc.load_text(got).compile(backend="reference")
+
+
+def test_export_to_fis_and_back_keeps_the_system_and_its_outputs():
+    fz = imp(SUGENO).text
+    fis = interop.export_text(fz, "fis").text
+    assert "Type='sugeno'" in fis and "MF2='l':'linear',[1 -2 0.5]" in fis
+    assert "1 -1, 1 (0.5) : 1" in fis and "2.2 2, 2 (1) : 1" in fis
+    assert imp(fis).file == imp(SUGENO).file
+    fz2 = imp(TIPPER_FIS).text
+    assert imp(interop.export_text(fz2, "fis").text).file == imp(TIPPER_FIS).file
+
+
+def test_a_rule_fis_cannot_hold_stops_the_export_or_is_dropped():
+    fz = imp(TIPPER_FIS).text.replace(
+        "if service is good then",
+        "if service is good and (food is rancid or food is delicious) then")
+    with pytest.raises(FzError) as e:
+        interop.export_text(fz, "fis", "t.fz")
+    d = e.value.diagnostics[0]
+    line = fz[:fz.index("rule: if service is good")].count("\n") + 1
+    assert "FIS cannot carry: rule 2" in d.message and (d.path, d.line) == ("t.fz", line)
+    got = interop.export_text(fz, "fis", "t.fz", lossy=True)
+    assert "dropped: rule 2" in got.warnings[0].message and "NumRules=2" in got.text
+
+
+@pytest.mark.parametrize("change, message", [
+    (("'gaussmf',[1.5 0]", "'blobmf',[1.5 0]"), "unknown membership function type"),
+    (("2 0, 2 (1) : 1", "2, 2 (1) : 1"), "expected 2 input and 1 output codes"),
+    (("2 0, 2 (1) : 1", "4 0, 2 (1) : 1"), "no term number 4"),
+    (("2 0, 2 (1) : 1", "2.7 0, 2 (1) : 1"), "no hedge has the code 0.7"),
+    (("2 0, 2 (1) : 1", "2 0, 2 (1) : 3"), "connector 1 (and) or 2 (or)"),
+    (("Range=[0 10]", "Range=0 10"), "expected a range"),
+    (("NumMFs=3\nMF1", "Colour=3\nMF1"), "unknown key 'Colour'"),
+    (("DefuzzMethod='centroid'", "DefuzzMethod='middle'"), "unknown DefuzzMethod"),
+    (("Type='mamdani'", "Type='tsukamoto'"), "Type is 'mamdani' or 'sugeno'"),
+])
+def test_a_bad_fis_file_is_an_error_at_path_line_col(change, message):
+    text = TIPPER_FIS.replace(*change)
+    line = text[:text.index(change[1])].count("\n") + 1
+    with pytest.raises(FzError) as e:
+        imp(text, "bad.fis")
+    d = e.value.diagnostics[0]
+    assert message in d.message
+    assert (d.path, d.line) == ("bad.fis", line) and d.col > 0
+
+
+def test_fis_outputs_match_fuzzylite_semantics():
+    k = fzc.load_text(imp(TIPPER_FIS).text).compile(backend="reference")
+    x = np.array([[5.0, 5.0], [2.0, 8.0]])
+    y = k.batch(x)
+    assert np.all(np.isfinite(y)) and 14 < y[0, 0] < 16

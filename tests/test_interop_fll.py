@@ -1,0 +1,228 @@
+"""FLL import: the reader, the mapping to .fz, and what it refuses (and where)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fzc
+from fzc import interop
+from fzc.errors import FzError
+from fzc.interop.fll import read_fll, write_fll
+
+HEAD = """\
+Engine: e
+InputVariable: x
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  term: lo Triangle 0.000 0.000 1.000
+  term: hi Triangle 0.000 1.000 1.000
+"""
+OUT = """\
+OutputVariable: y
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid 100
+  default: nan
+  lock-previous: false
+  term: a Triangle 0.000 0.250 0.500
+  term: b Triangle 0.500 0.750 1.000
+"""
+BLOCK = """\
+RuleBlock:
+  enabled: true
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: Minimum
+  activation: General
+  rule: if x is lo then y is a
+  rule: if x is hi then y is b
+"""
+FLL = HEAD + OUT + BLOCK
+
+
+def fz(text: str, path: str = "e.fll") -> str:
+    return interop.import_text(text, path).text
+
+
+def error(text: str, path: str = "e.fll") -> FzError:
+    with pytest.raises(FzError) as e:
+        interop.import_text(text, path)
+    return e.value
+
+
+def where(e: FzError, k: int = 0):
+    d = e.diagnostics[k]
+    return d.path, d.line, d.col
+
+
+def test_a_small_engine_becomes_a_formatted_checked_system():
+    text = fz(FLL)
+    assert text == fzc.format.format_text(text)
+    assert "system e: mamdani" in text
+    assert "resolution: 100" in text
+    assert "  input x in [0, 1]\n    clip: no\n    lo = triangle(0, 0, 1)" in text
+    assert "    default: nan\n    clip: no" in text
+    assert "  rule: if x is lo then y is a" in text
+    k = fzc.load_text(text).compile(backend="reference")
+    assert k.inputs == ("x",) and k.outputs == ("y",)
+
+
+def test_names_that_are_fz_keywords_are_backquoted_and_kept():
+    text = FLL.replace(": x", ": input").replace("if x ", "if input ").replace(": y", ": output")
+    text = text.replace("then y ", "then output ")
+    out = fz(text)
+    assert "input `input` in [0, 1]" in out and "output `output` in [0, 1]" in out
+    assert "rule: if `input` is lo then `output` is a" in out
+    k = fzc.load_text(out).compile(backend="reference")
+    assert k.inputs == ("input",) and k.outputs == ("output",)
+
+
+def test_variables_terms_and_rules_keep_their_names_and_order():
+    text = (HEAD.replace("Engine: e", "Engine: e\n  description: two inputs")
+            + HEAD.split("\n", 1)[1].replace(": x", ": z") + OUT
+            + BLOCK.replace("RuleBlock:", "RuleBlock: first\n  description: the first")
+            + BLOCK.replace("RuleBlock:", "RuleBlock: second").replace("x is", "z is"))
+    out = fz(text)
+    assert out.index("input x") < out.index("input z") < out.index("output y")
+    assert "  # two inputs" in out.split("\n")[1]
+    assert "  # the first\n  block first\n" in out and "  block second\n" in out
+    k = fzc.load_text(out).compile(backend="reference")
+    assert k.inputs == ("x", "z")
+    # the descriptions come back on export
+    back = interop.export_text(out, "fll").text
+    assert "  description: two inputs" in back and "  description: the first" in back
+
+
+def test_lock_range_is_clip_and_a_locked_default_is_clipped():
+    text = FLL.replace("lock-range: false", "lock-range: true").replace("default: nan",
+                                                                      "default: 7")
+    out = fz(text)
+    assert out.count("clip: yes") == 2
+    assert "default: 1" in out
+
+
+def test_linear_keeps_its_constant_first_and_binary_infinity_becomes_a_side():
+    text = HEAD.replace("term: hi Triangle 0.000 1.000 1.000", "term: hi Binary 0.5 inf") + """\
+OutputVariable: y
+  range: -10 10
+  lock-range: false
+  aggregation: none
+  defuzzifier: WeightedAverage TakagiSugeno
+  default: nan
+  lock-previous: false
+  term: a Linear 2 3
+  term: b Linear 4
+""" + BLOCK.replace("implication: Minimum", "implication: none")
+    out = fz(text)
+    assert "system e: tsk 1" in out
+    assert "a = linear(3, 2)" in out and "b = linear(0, 4)" in out
+    assert "hi = binary(0.5, 1.5)" in out
+    k = fzc.load_text(out).compile(backend="reference")
+    eng = fzc.interop.read_engine(text, "e.fll")
+    assert eng.outputs[0].terms[0].params == [2.0, 3.0]
+    assert np.isclose(k.batch(np.array([[0.25]]))[0, 0], 3 + 2 * 0.25)
+
+
+def test_an_output_read_in_a_condition_becomes_a_named_condition():
+    text = FLL.replace(BLOCK, "") + OUT.replace(": y", ": w") + BLOCK + """\
+  rule: if y is a then w is b
+  rule: if y is not b then w is a
+"""
+    out = fz(text)
+    assert "let y_is_a = x is lo" in out
+    assert "rule: if y_is_a then w is b" in out and "rule: if not y_is_b then w is a" in out
+
+
+def test_an_output_concluded_by_two_rules_joins_them_by_its_aggregation():
+    text = FLL.replace("if x is hi then y is b", "if x is hi then y is a") + \
+        "  rule: if y is a then y is b\n"
+    assert "let y_is_a = x is lo or x is hi" in fz(text)
+    probor = text.replace("aggregation: Maximum", "aggregation: AlgebraicSum")
+    assert "or: probor" in fz(probor)  # no rule uses `or`: it can be the aggregation
+    bad = probor.replace("if x is lo then y is a", "if x is lo or x is hi then y is a")
+    e = error(bad)
+    assert "aggregation (probor), which is not the system's or (max)" in str(e)
+
+
+def test_settings_must_agree_only_where_they_are_used():
+    two = BLOCK + BLOCK.replace("conjunction: Minimum", "conjunction: AlgebraicProduct")
+    assert "and: min" in fz(HEAD + OUT + two)  # no rule uses `and`: no conflict
+    used = two.replace("if x is hi then", "if x is hi and x is lo then")
+    e = error(HEAD + OUT + used)
+    assert "one conjunction per system" in str(e)
+    assert where(e) == ("e.fll", 28, 3)  # the second block's conjunction line
+
+
+def test_and_with_conjunction_none_is_an_error_at_the_and():
+    text = FLL.replace("conjunction: Minimum", "conjunction: none").replace(
+        "if x is hi then", "if x is hi and x is lo then")
+    e = error(text)
+    assert where(e) == ("e.fll", 25, 20)
+    assert "has conjunction: none" in e.message
+
+
+@pytest.mark.parametrize("change, needle, line", [
+    (("term: a Triangle 0.000 0.250 0.500", "term: a Triangle 0 0.25 0.5 0.8"),
+     "term height", 16),
+    (("term: a Triangle 0.000 0.250 0.500", "term: a Arc 0 1"), "Arc term kind", 16),
+    (("activation: General", "activation: Highest 2"), "activation 'Highest'", 23),
+    (("lock-previous: false", "lock-previous: true"), "lock-previous", 15),
+    (("then y is a", "then y is very a"), "hedge 'very' in a conclusion", 24),
+    (("if x is lo", "if x is any"), "'x is any'", 24),
+    (("enabled: true\n  range: 0.000 1.000\n  lock-range: false\n  term: lo",
+      "enabled: false\n  range: 0.000 1.000\n  lock-range: false\n  term: lo"),
+     "disabled", 3),
+    (("defuzzifier: Centroid 100", "defuzzifier: WeightedAverage Tsukamoto"),
+     "Tsukamoto", 13),
+])
+def test_what_fz_lacks_is_an_error_naming_it_at_its_place(change, needle, line):
+    e = error(FLL.replace(*change))
+    assert needle in str(e) and "cannot express this yet" in str(e)
+    assert e.diagnostics[0].line == line
+
+
+@pytest.mark.parametrize("text, message, line, col", [
+    ("Engine: e\nInputVariable: x\n  colour: red\n", "'colour' is not a key", 3, 3),
+    ("Engine: e\nInputVariable: x\n  range: 0 one\n", "expected a number", 3, 10),
+    ("Engine: e\nInputVariable: x\n  lock-range: yes\n", "expected true or false", 3, 15),
+    ("Engine: e\nInputVariable: x\n  term: a Blob 1 2\n", "unknown term kind 'Blob'", 3, 9),
+    ("  range: 0 1\n", "before any section", 1, 3),
+    ("Engine: e\nRuleBlock:\n  conjunction: Min\n", "unknown conjunction", 3, 16),
+    ("Engine: e\nRuleBlock:\n  rule: if x is then y is a\n", "a term of 'x'", 3, 17),
+    ("Engine: e\nRuleBlock:\n  rule: if x is a y is b\n", "expected 'then'", 3, 19),
+    ("Engine: e\nOutputVariable: y\n  defuzzifier: Centroid fine\n", "resolution", 3, 16),
+    ("Engine: e\nInputVariable: x\n  term: a Triangle 1 2\n", "takes 3 parameters", 3, 9),
+    ("Engine: e\nInputVariable: x\n  something\n", "expected 'key: value'", 3, 3),
+])
+def test_a_bad_file_is_an_error_at_path_line_col(text, message, line, col):
+    e = error(text, "bad.fll")
+    assert message in e.message
+    assert where(e) == ("bad.fll", line, col)
+    assert str(e).startswith(f"bad.fll:{line}:{col}: error:")
+
+
+def test_a_term_defined_twice_keeps_the_last_as_fuzzylite_does():
+    text = FLL.replace("  term: b Triangle 0.500 0.750 1.000\n",
+                       "  term: b Triangle 0.500 0.750 1.000\n  term: a Triangle 0 0.1 0.2\n")
+    got = interop.import_text(text, "e.fll")
+    assert "a = triangle(0, 0.1, 0.2)" in got.text and "0.25" not in got.text
+    assert "fuzzylite uses the last definition" in got.warnings[0].message
+
+
+def test_comments_are_ignored_and_names_made_identifiers_as_fuzzylite_does():
+    text = FLL.replace("Engine: e", "# a comment\nEngine: e  # trailing").replace(
+        "InputVariable: x", "InputVariable: x!")
+    assert "input x in" in fz(text)
+
+
+def test_writer_prints_what_the_reader_reads_with_exact_numbers():
+    eng = read_fll(FLL.replace("0.250", "0.1").replace("0.750", "1e-7"), "e.fll")
+    text = write_fll(eng)
+    assert "term: a Triangle 0 0.1 0.5" in text and "1e-7" in text
+    again = read_fll(text, "again.fll")
+    assert write_fll(again) == text
+    assert [t.params for t in again.outputs[0].terms] == [t.params for t in eng.outputs[0].terms]
