@@ -99,7 +99,12 @@ def assert_matches(system, got, X, ref=None, rtol=RTOL):
     ref = ref or Reference(system)
     want = ref.batch(X)
     assert got.shape == want.shape
-    ok = np.isclose(got, want, rtol=rtol, atol=rtol * scale(system), equal_nan=True)
+    # written out rather than np.isclose: a per-output atol must broadcast over
+    # rows on numpy 1.x too
+    atol = rtol * scale(system)[None, :]
+    with np.errstate(invalid="ignore"):
+        ok = ((np.abs(got - want) <= atol + rtol * np.abs(want))
+              | (got == want) | (np.isnan(got) & np.isnan(want)))
     for i, k in np.argwhere(~ok):
         assert near_tie(ref, X[i], k), (
             f"{system.name}: output {ref.outputs[k]} at x = {X[i].tolist()}: "
