@@ -31,7 +31,7 @@ from typing import Dict, List, Optional, Tuple
 from ..errors import FzError, SourceMap
 from ..numbers import format_number
 from . import model as m
-from .from_ir import Dropped
+from .from_ir import Dropped, variable_limits
 from .model import Pos
 from .rules import RuleSyntaxError, parse_number, parse_rule, print_rule
 
@@ -443,23 +443,7 @@ def _n(x: float) -> str:
 
 def limits(eng: m.Engine) -> List[Dropped]:
     """What FCL cannot carry; each is removed from `eng` and returned."""
-    out: List[Dropped] = []
-    span = lambda x: getattr(getattr(x, "origin", None), "span", None)  # noqa: E731
-    for v in eng.inputs + eng.outputs:
-        if v.description:
-            out.append(Dropped(f"the doc of '{v.name}' (FCL has no descriptions)", span(v),
-                               False))
-            v.description = None
-    for v in eng.inputs:
-        if v.lock_range:
-            out.append(Dropped(f"'clip: yes' of input '{v.name}' (FCL inputs have no LOCK)",
-                               span(v)))
-            v.lock_range = False
-    for v in eng.outputs:
-        if v.resolution not in (None, m.DEFAULT_RESOLUTION):
-            out.append(Dropped(f"resolution {v.resolution} (an FCL file is read with "
-                               f"{m.DEFAULT_RESOLUTION})", span(v)))
-    return out
+    return variable_limits(eng, "an FCL file", "FCL", "LOCK")
 
 
 def _term(t: m.Term) -> str:

@@ -27,7 +27,7 @@ from typing import Dict, List, Optional, Tuple
 from ..errors import FzError, SourceMap
 from ..numbers import format_number
 from . import model as m
-from .from_ir import Dropped
+from .from_ir import Dropped, origin_span, variable_limits
 from .model import Pos
 from .rules import RuleSyntaxError, parse_number, parse_rule
 
@@ -362,22 +362,8 @@ def _rule_codes(eng: m.Engine, r: m.Rule) -> Optional[str]:
 
 def limits(eng: m.Engine) -> List[Dropped]:
     """What FIS cannot carry; each is removed from `eng` and returned."""
-    out: List[Dropped] = []
-    span = lambda x: getattr(getattr(x, "origin", None), "span", None)  # noqa: E731
-    for v in eng.inputs + eng.outputs:
-        if v.description:
-            out.append(Dropped(f"the doc of '{v.name}' (FIS has no descriptions)", span(v),
-                               False))
-            v.description = None
-    for v in eng.inputs:
-        if v.lock_range:
-            out.append(Dropped(f"'clip: yes' of input '{v.name}' (FIS inputs have no lock)",
-                               span(v)))
-            v.lock_range = False
-    for v in eng.outputs:
-        if v.resolution not in (None, m.DEFAULT_RESOLUTION):
-            out.append(Dropped(f"resolution {v.resolution} (a FIS file is read with "
-                               f"{m.DEFAULT_RESOLUTION})", span(v)))
+    out = variable_limits(eng, "a FIS file", "FIS", "lock")
+    span = origin_span
     for b in eng.blocks:
         if b.name:
             out.append(Dropped(f"the block name '{b.name}' (FIS has one list of rules; "

@@ -292,3 +292,30 @@ def system_to_engine(system: ir.System, fmt: str = "fll",
     """The engine for `fmt` ("fll", "fis", "fcl"), and what it cannot carry."""
     b = Builder(system, fmt, smap)
     return b.build(), b.dropped
+
+
+def origin_span(x):
+    """The source span an engine item came from, if any."""
+    return getattr(getattr(x, "origin", None), "span", None)
+
+
+def variable_limits(eng: m.Engine, a_file: str, fmt: str, lock: str) -> List[Dropped]:
+    """What FIS and FCL alike cannot carry of the variables: docs, input clipping and
+    a resolution other than the default; each is removed from `eng` and returned."""
+    out: List[Dropped] = []
+    for v in eng.inputs + eng.outputs:
+        if v.description:
+            out.append(Dropped(f"the doc of '{v.name}' ({fmt} has no descriptions)",
+                               origin_span(v), False))
+            v.description = None
+    for v in eng.inputs:
+        if v.lock_range:
+            out.append(Dropped(f"'clip: yes' of input '{v.name}' ({fmt} inputs have no "
+                               f"{lock})", origin_span(v)))
+            v.lock_range = False
+    for v in eng.outputs:
+        if v.resolution not in (None, m.DEFAULT_RESOLUTION):
+            out.append(Dropped(f"resolution {v.resolution} ({a_file} is read with "
+                               f"{m.DEFAULT_RESOLUTION})", origin_span(v)))
+    return out
+
