@@ -10,7 +10,8 @@ those unless asked to be lossy. Expansions, all exact:
 - named conditions: written inline (in parentheses);
 - `not (...)` around a compound condition: pushed inward (De Morgan) when
   `or` is the dual of `and` (product/probor, min/max, ...), the only case the
-  two agree (in real arithmetic; the last bits may round differently);
+  two agree (in real arithmetic; the last bits may round differently; not for
+  the drastic and nilpotent pairs, whose branches a rounding can flip);
   `not (x is T)` is `x is not T` always; nots are counted, never cancelled;
 - a domain or an input declaration with several names: each input gets its
   own copy of the terms;
@@ -35,9 +36,12 @@ from ..compile.ref_tables import Tables
 from ..errors import FzError
 from . import model as m
 
+# De Morgan pairs that agree in floating point up to rounding. The drastic and
+# nilpotent pairs are dual in real arithmetic too, but they branch on exact
+# values (a == 1, a + b > 1): 1 - a rounds a degree of 1e-20 to exactly 1 and
+# flips the branch, so for them `not (...)` is refused rather than rewritten.
 DUALS = {("product", "probor"), ("min", "max"), ("bounded_difference", "bounded_sum"),
-         ("drastic_product", "drastic_sum"), ("einstein_product", "einstein_sum"),
-         ("hamacher_product", "hamacher_sum"), ("nilpotent_min", "nilpotent_max")}
+         ("einstein_product", "einstein_sum"), ("hamacher_product", "hamacher_sum")}
 
 FL_TNORM = m.invert(m.TNORMS)
 FL_SNORM = m.invert(m.SNORMS)
