@@ -365,17 +365,24 @@ def check_settings(ctx: Ctx, s: ir.System, kind: Optional[str]) -> None:
                 hint = f"'{st.key}' is a setting of {whose}: indent it under one"
             ctx.error(f"unknown setting '{st.key}'", st.key_span, hint=hint)
             continue
-        if st.key in seen:
-            ctx.error(f"setting '{st.key}' is given twice", st.key_span,
-                      hint=_first_line(seen[st.key]))
+        if not _first_time(ctx, st, seen):
             continue
-        seen[st.key] = st
         kinds, what = spec
         if kind is not None and kind not in kinds:
             ctx.error(f"'{st.key}' does not apply to a {kind} system", st.key_span,
                       hint=f"it is a setting of {' and '.join(k for k in kinds)} systems")
             continue
         _check_setting_value(ctx, st, kind, what)
+
+
+def _first_time(ctx, st: ir.Setting, seen: dict) -> bool:
+    """Record a setting; a second one of the same key is an error (False)."""
+    if st.key in seen:
+        ctx.error(f"setting '{st.key}' is given twice", st.key_span,
+                  hint=_first_line(seen[st.key]))
+        return False
+    seen[st.key] = st
+    return True
 
 
 def _first_line(node) -> Optional[str]:
@@ -535,11 +542,8 @@ def check_var_settings(ctx: Ctx, settings, allowed: Dict[str, Optional[Tuple[str
                 hint = f"'{st.key}' is a system setting: write it at the system's level"
             ctx.error(f"unknown setting '{st.key}' for {what}", st.key_span, hint=hint)
             continue
-        if st.key in seen:
-            ctx.error(f"setting '{st.key}' is given twice", st.key_span,
-                      hint=_first_line(seen[st.key]))
+        if not _first_time(ctx, st, seen):
             continue
-        seen[st.key] = st
         words = allowed[st.key]
         if words is None:
             if not isinstance(st.value, ir.Num) or st.quoted:
