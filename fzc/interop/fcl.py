@@ -317,11 +317,7 @@ class _Reader:
             raise self.fail(f"unknown term kind '{kind}'", kp,
                             hint="points (x, y) ..., a number, TRIAN, TRAPE, GAUSS, GBELL, "
                                  "SIGM, DSIGM, SINGLETON or a fuzzylite term class")
-        _, n = m.TERM_KINDS[cls]
-        if cls == "Discrete" and len(vals) % 2:
-            t.height = vals.pop()
-        elif n > 0 and cls != "Constant" and len(vals) == n + 1:
-            t.height = vals.pop()
+        vals, t.height, n = m.split_height(cls, vals)
         if n > 0 and len(vals) != n:
             raise self.fail(f"{cls} takes {n} parameters, found {len(vals)}", kp)
         t.kind, t.params = cls, vals

@@ -174,11 +174,7 @@ class _Reader:
         order = REORDER.get(kind)
         if order and len(vals) >= len(order):
             vals = [vals[i] for i in order] + vals[len(order):]
-        _, n = m.TERM_KINDS[cls]
-        if cls == "Discrete" and len(vals) % 2:
-            t.height = vals.pop()
-        elif n > 0 and cls != "Constant" and len(vals) == n + 1:
-            t.height = vals.pop()
+        vals, t.height, n = m.split_height(cls, vals)
         if n > 0 and len(vals) != n:
             raise self.fail(f"'{kind}' takes {n} parameters, found {len(vals)}", pos)
         t.params = vals

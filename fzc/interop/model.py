@@ -246,4 +246,18 @@ TERM_KINDS: Dict[str, Tuple[Optional[str], int]] = {
     "Function": (None, -1),
 }
 
+def split_height(cls: str, vals: List[float]) -> Tuple[List[float], float, int]:
+    """A term's values as (parameters, height, expected parameter count): a trailing
+    value past the kind's count (an odd one for Discrete) is the height, else 1.
+    The count is -1 for kinds that take any number."""
+    _, n = TERM_KINDS[cls]
+    vals = list(vals)
+    height = 1.0
+    if cls == "Discrete" and len(vals) % 2:
+        height = vals.pop()
+    elif n > 0 and cls != "Constant" and len(vals) == n + 1:
+        height = vals.pop()
+    return vals, height, n
+
+
 FZ_KINDS = {fz: fl for fl, (fz, _) in TERM_KINDS.items() if fz is not None}
