@@ -1,0 +1,96 @@
+"""How a set of controllers does in teams: arrivals, collisions and arrival spread.
+
+    python benchmarks/teams.py rules                  # the hand-set stack
+    python benchmarks/teams.py rules build/candidate  # several folders, side by side
+    python benchmarks/teams.py DIR --only val         # the validation maps alone
+
+Each folder holds flc1_avoid.fz, flc1_select.fz and flc2.fz. The cases are the 17
+teams docs/tuning.md ("Training for teams") reports: the three validation maps of
+fzc/repro/evaluate.py (`_VALIDATION`, the maps that choose rules/trained) with 10, 20
+and 30 robots, test_a and test_b with 10, 20 and 30, and worlds/corners.toml's 20
+robots with FLC2 off and on. A team meets issue 7's target ("OK") when every robot
+arrives, none collides with an obstacle and the arrival spread is at most 1 step.
+The report's unseen maps are left out on purpose: they judge, and nothing here
+should be tuned on them. Prints the figures; asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+GROUPS = ("val", "test", "corners")
+
+
+def cases(only=GROUPS, teams=(10, 20, 30)):
+    """(label, world, Options) for each team."""
+    from fzc.repro import evaluate as E
+    from fzc.sim.scenario import Options
+
+    out = []
+    if "val" in only:
+        for k, u in enumerate(E._VALIDATION):
+            text = E.validation_world_text(k)
+            for n in teams:
+                out.append((f"{u['name']} {n}", E._world(text, f"{u['name']}.toml", robots=n),
+                            Options()))
+    if "test" in only:
+        for m in ("test_a", "test_b"):
+            for n in teams:
+                out.append((f"{m} {n}", E._world(ROOT / "worlds" / f"{m}.toml", robots=n),
+                            Options()))
+    if "corners" in only:
+        for coord in (False, True):
+            out.append((f"corners FLC2 {'on' if coord else 'off'}",
+                        E._world(ROOT / "worlds" / "corners.toml", robots=20),
+                        Options(coordination=coord)))
+    return out
+
+
+def run(folder, team_cases):
+    from fzc.repro import evaluate as E
+    from fzc.sim.scenario import Controllers
+
+    ctl = Controllers.from_dir(folder)
+    rows = []
+    for label, w, opts in team_cases:
+        s = E.summary(E._run(w, ctl, opts))
+        ok = (s["arrived"] == s["robots"] and s["collisions"] == 0
+              and s["spread"] is not None and s["spread"] <= 1.0)
+        rows.append((label, s, ok))
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("folders", nargs="+")
+    ap.add_argument("--only", default=",".join(GROUPS),
+                    help="comma-separated groups: " + ", ".join(GROUPS))
+    args = ap.parse_args(argv)
+    only = tuple(g for g in args.only.split(",") if g)
+    team_cases = cases(only)
+    for folder in args.folders:
+        t0 = time.perf_counter()
+        rows = run(folder, team_cases)
+        print(f"== {folder}")
+        for label, s, ok in rows:
+            sp = "-" if s["spread"] is None else f"{s['spread']:.1f}"
+            print(f"  {label:18s} {s['arrived']:2d}/{s['robots']:2d} arrived, "
+                  f"{s['collisions']:5d} collisions, spread {sp:>6s}, "
+                  f"{s['robot_contacts']} robot contacts{'  OK' if ok else ''}")
+        arrived = sum(s["arrived"] for _, s, _ in rows)
+        robots = sum(s["robots"] for _, s, _ in rows)
+        coll = sum(s["collisions"] for _, s, _ in rows)
+        print(f"  total: {sum(ok for *_, ok in rows)}/{len(rows)} teams meet the target, "
+              f"{arrived}/{robots} arrived, {coll} collision steps "
+              f"({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
