@@ -11,17 +11,19 @@ import pytest
 from click.testing import CliRunner
 
 from fzc.repro.cli import repro
-from fzc.repro.evaluate import Plan, n_unseen, unseen_world_text
+from fzc.repro.evaluate import Plan, n_unseen, unseen_world_text, validation_world_text
 from fzc.repro.pipeline import Layout, reproduce
 from fzc.repro.report import table_one, targets
-from fzc.repro.train import AGGREGATE, FILES, Budget, retarget_expects, train_chain
+from fzc.repro.train import (AGGREGATE, FILES, Budget, pick_chain, retarget_expects,
+                             train_chain)
 from fzc.repro.train import WORLDS as TRAIN_WORLDS
 
 from conftest import ROOT, RULES
 
 WORLDS = ROOT / "worlds"
 TINY = Budget(pop=6, iters={"avoid": 1, "select": 1, "coordinate": 1}, name="test")
-SMALL_PLAN = Plan(teams=(2, 3), noise=(2.0,), unseen=1, fig8_robots=3, max_steps=250)
+SMALL_PLAN = Plan(teams=(2, 3), noise=(2.0,), unseen=1, fig8_robots=3, max_steps=250,
+                  validation=(2, 3))
 
 
 @pytest.fixture(scope="module")
@@ -198,3 +200,45 @@ def test_cli_refuses_bad_arguments(tmp_path):
                                    str(tmp_path)])
     assert r.exit_code == 1 and "flc1_avoid.fz" in r.output
     assert "Traceback" not in r.output
+
+
+def test_validation_maps_choose_the_installed_chain(tiny_run):
+    layout, res = tiny_run
+    val = res["validation"]
+    assert val["teams"] == [2, 3] and len(val["maps"]) == 3
+    by_seed = val["by_seed"]
+    assert list(by_seed) == ["3"]  # the one M-GA-PSO chain of the tiny run
+    v = by_seed["3"]
+    assert v["teams"] == 6 and v["robots"] == 3 * (2 + 3)
+    assert 0 <= v["arrived"] <= v["robots"] and v["collisions"] >= 0
+    # the maps are written beside the unseen ones, and they are not the unseen maps
+    for name in val["maps"]:
+        text = (layout.figures / f"{name}.toml").read_text(encoding="utf-8")
+        assert "validation map" in text
+    assert validation_world_text(0) != unseen_world_text(0)
+    text = layout.report.read_text(encoding="utf-8")
+    assert "validation maps" in text and "seed 3:" in text
+
+
+def _picked(seed, weighted):
+    return {"algorithm": "mgapso", "seed": seed,
+            "phases": {"coordinate": {"weighted": weighted}}}
+
+
+def test_pick_chain_prefers_fewest_collisions_then_arrivals_then_spread():
+    chains = [_picked(0, 1.0), _picked(1, 5.0), _picked(2, 9.0), _picked(3, 0.5)]
+    # without validation: the tuner's own criterion, the smallest phase-3 sum
+    assert pick_chain(chains)["seed"] == 3
+
+    def v(coll, arr, spread):
+        return {"collisions": coll, "arrived": arr, "robots": 60, "spread": spread,
+                "teams": 6}
+    val = {0: v(10, 60, 1.0), 1: v(0, 55, 9.0), 2: v(0, 58, 50.0), 3: v(3, 60, 0.0)}
+    assert pick_chain(chains, validation=val)["seed"] == 2  # 0 collisions, most arrived
+    val[1] = v(0, 58, 20.0)
+    assert pick_chain(chains, validation=val)["seed"] == 1  # tie on both: smaller spread
+    val[2] = v(0, 58, 20.0)
+    assert pick_chain(chains, validation=val)["seed"] == 1  # full tie: the phase-3 sum
+    # a chain without validation figures is never preferred to one with them
+    del val[1], val[2]
+    assert pick_chain(chains, validation=val)["seed"] == 3

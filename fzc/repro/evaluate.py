@@ -38,6 +38,7 @@ class Plan:
     baseline: bool = True  # the hand-set rules/ on the test maps too
     max_steps: Optional[int] = None  # cap the episodes (tests only)
     ablation: bool = True  # hand-set / trained controllers in every combination
+    validation: Tuple[int, ...] = (10, 20)  # team sizes on the validation maps (choosing rules/trained)
 
 
 def summary(res) -> Dict:
@@ -96,13 +97,35 @@ def _starts(form: str, origin, target, n: int = 30) -> List[Tuple[float, float, 
     return out
 
 
+# The validation maps: generated like the unseen maps, with their own seeds, targets and
+# formations. Only the choice of rules/trained among the trained chains looks at them
+# (`validate`); no phase trains on them, and the report's results come from the test
+# maps and the unseen maps, which play no part in any choice.
+_VALIDATION = [
+    dict(name="val_1", target=(430, 400), seed=201, count=34, radius=(7, 16),
+         region=(60, 60, 430, 380), form="block", origin=(50, 50)),
+    dict(name="val_2", target=(60, 60), seed=202, count=36, radius=(6, 15),
+         region=(80, 80, 440, 440), form="line_x", origin=(450, 150)),
+    dict(name="val_3", target=(460, 120), seed=203, count=28, radius=(9, 20),
+         region=(60, 60, 440, 440), form="arc", origin=(60, 380)),
+]
+
+
 def unseen_world_text(k: int) -> str:
     """The k-th generated map (0-based) as world TOML."""
-    u = _UNSEEN[k]
+    return _map_text(_UNSEEN[k], "a map nobody tuned on")
+
+
+def validation_world_text(k: int) -> str:
+    """The k-th validation map (0-based) as world TOML."""
+    return _map_text(_VALIDATION[k], "a validation map (it chooses rules/trained)")
+
+
+def _map_text(u: Dict, what: str) -> str:
     starts = _starts(u["form"], u["origin"], u["target"])
     x0, y0, x1, y1 = u["region"]
     lines = [
-        f"# {u['name']}: a map nobody tuned on (fzc repro, fzc/repro/evaluate.py).",
+        f"# {u['name']}: {what} (fzc repro, fzc/repro/evaluate.py).",
         f"# {u['count']} generated convex polygons (radius {list(u['radius'])}, seed "
         f"{u['seed']}); target {list(u['target'])}; 30 starts, formation {u['form']},",
         "# nearest first, each heading at the target.",
@@ -273,6 +296,34 @@ def ablation(chain_sim, source, worlds_dir, work: Path, plan: Plan = Plan(),
         log(f"  ablation {code}: " + "; ".join(
             f"{c.world} {c.stats['arrived']}/{c.stats['robots']} arr, {c.stats['collisions']} col"
             for c in out[-len(ABLATION_WORLDS):]))
+    return out
+
+
+def validate(stacks: Dict[int, Path], plan: Plan = Plan(),
+             log: Callable[[str], None] = lambda s: None) -> Dict[int, Dict]:
+    """Each trained stack (seed -> a folder with the three rule files) on the validation
+    maps with teams of plan.validation robots, FLC2 on: {seed: {"collisions",
+    "arrived", "robots", "spread", "teams"}}, spread summed over the teams (a team
+    that did not all arrive counts its episode's step cap)."""
+    from ..sim.scenario import Controllers, Options
+
+    out: Dict[int, Dict] = {}
+    maps = [(_VALIDATION[k]["name"], validation_world_text(k)) for k in range(len(_VALIDATION))]
+    for seed, d in sorted(stacks.items()):
+        ctl = Controllers.from_dir(d)
+        tot = {"collisions": 0, "arrived": 0, "robots": 0, "spread": 0.0, "teams": 0}
+        for name, text in maps:
+            for n in plan.validation:
+                w = _world(text, f"{name}.toml", robots=n, max_steps=plan.max_steps)
+                s = summary(_run(w, ctl, Options()))
+                tot["collisions"] += s["collisions"]
+                tot["arrived"] += s["arrived"]
+                tot["robots"] += s["robots"]
+                tot["spread"] += s["spread"] if s["spread"] is not None else w.max_steps
+                tot["teams"] += 1
+        out[seed] = tot
+        log(f"  validation seed {seed}: {tot['arrived']}/{tot['robots']} arrived, "
+            f"{tot['collisions']} collisions, spread sum {tot['spread']:.1f}")
     return out
 
 

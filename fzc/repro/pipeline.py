@@ -90,7 +90,17 @@ def reproduce(layout: Layout, runs: int, budget, seed: int = 0, plan: Plan = Pla
     meta["trained_by"] = sorted({ph.get("code") or "?" for c in train["chains"]
                                  for ph in c["phases"].values()})
     t_train = time.perf_counter() - t0
-    chosen = pick_chain(train["chains"], "mgapso")
+    log("validating the M-GA-PSO chains")
+    t_val = time.perf_counter()
+    validation = ev.validate({c["seed"]: Path(c["dir"]) / "sim" for c in train["chains"]
+                              if c["algorithm"] == "mgapso"}, plan, log=log)
+    t_val = time.perf_counter() - t_val
+    from ..cliutil import write_atomic as _write
+
+    layout.figures.mkdir(parents=True, exist_ok=True)
+    for k, u in enumerate(ev._VALIDATION):  # beside the unseen maps, for the reader
+        _write(layout.figures / f"{u['name']}.toml", ev.validation_world_text(k))
+    chosen = pick_chain(train["chains"], "mgapso", validation)
     install(chosen, layout.trained)
     log(f"installed M-GA-PSO seed {chosen['seed']} into {layout.trained}")
     check = ev.check_training(layout.trained, layout.worlds,
@@ -123,6 +133,9 @@ def reproduce(layout: Layout, runs: int, budget, seed: int = 0, plan: Plan = Pla
                  "plain_seed": plain_best["seed"] if plain_best else None}
     results = {"meta": meta, "train": train, "chosen": {"seed": chosen["seed"],
                                                         "dir": chosen["dir"]},
+               "validation": {"teams": list(plan.validation), "seconds": t_val,
+                              "maps": [u["name"] for u in ev._VALIDATION],
+                              "by_seed": {str(s): v for s, v in validation.items()}},
                "check": check,
                "eval": {"cases": [c.to_dict() for c in evr["cases"]],
                         "seconds": evr["seconds"], "unseen": evr["unseen"]},

@@ -273,6 +273,32 @@ def _rule_table(rules: Sequence[str]) -> List[str]:
     return out
 
 
+def _choice(results: Dict) -> str:
+    """How rules/trained was chosen, with every M-GA-PSO chain's validation figures."""
+    seed = results["chosen"]["seed"]
+    val = results.get("validation")
+    if not val or not val.get("by_seed"):
+        return ("- **rules/trained** is the M-GA-PSO chain with the smallest phase-3 weighted "
+                "sum on the training world (the tuner's own criterion; the test maps play no "
+                f"part in the choice): seed {seed}.")
+    rows = "; ".join(f"seed {s}: {v['collisions']} collisions, {v['arrived']}/{v['robots']} "
+                     f"arrived, spread sum {v['spread']:.0f}"
+                     for s, v in sorted(val["by_seed"].items(), key=lambda kv: int(kv[0])))
+    teams = "/".join(str(n) for n in val["teams"])
+    return ("- **rules/trained** is the M-GA-PSO chain whose stack does best on three "
+            f"validation maps ({', '.join(val['maps'])}: generated clutter, other seeds, "
+            f"targets and formations; teams of {teams}, FLC2 on): the fewest obstacle "
+            "collisions, then the most arrivals, then the smallest summed arrival spread (a "
+            "team that did not all arrive counts the step cap), then the phase-3 eq-24 sum. "
+            "No phase trains on these maps, and the test maps and the unseen maps play no "
+            "part in the choice. Why not the tuner's own criterion alone: every chain's "
+            "phase-3 sum is measured on the four robots of phase 3's training world, while "
+            "the chains' controllers differ most in how they do off their training maps "
+            "(the second full run's ten avoidance controllers, each with the hand-set "
+            "selector and FLC2, collided on 116 to 7839 steps over the same teams). Seed "
+            f"{seed} was chosen ({val['seconds']:.0f} s); every chain: {rows}.")
+
+
 def _world_names(meta, ph) -> List[str]:
     w = meta["worlds"][ph]
     return [Path(x).name for x in ([w] if isinstance(w, str) else w)]
@@ -379,9 +405,7 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
       "source file's structure (merged sets written with their equal values): the same "
       "outputs as the merged, relabelled file (checked), and the compiled simulator is reused "
       "instead of recompiled for every chain's merged structure.")
-    a("- **rules/trained** is the M-GA-PSO chain with the smallest phase-3 weighted sum on the "
-      "training world (the tuner's own criterion; the test maps play no part in the choice): "
-      f"seed {results['chosen']['seed']}. The installed files are `fzc fmt`-formatted and keep "
+    a(_choice(results) + " The installed files are `fzc fmt`-formatted and keep "
       "the tuner's provenance header. Reloaded and rerun on phase 3's world they give "
       f"f5 = {_g(results['check']['f5'])}, f6 = {_g(results['check']['f6'])} (recorded: "
       f"{', '.join(_g(v) for v in results['check']['recorded'])}; "

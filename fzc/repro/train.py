@@ -316,14 +316,27 @@ def train_all(runs: int, budget: Budget, source_dir, root, worlds, base_seed: in
             "reused": sum(c["reused"] for c in chains)}
 
 
-def pick_chain(chains: Sequence[dict], algorithm: str = "mgapso") -> dict:
-    """The chain whose controllers become rules/trained: of the algorithm's chains, the
-    one with the smallest phase-3 eq-24 weighted sum on the training world (the tuner's
-    own criterion; the test maps play no part in the choice)."""
+def pick_chain(chains: Sequence[dict], algorithm: str = "mgapso",
+               validation: Optional[Dict[int, Dict]] = None) -> dict:
+    """The chain whose controllers become rules/trained, of the algorithm's chains.
+
+    With `validation` (seed -> the chain's stack on the validation maps,
+    `evaluate.validate`): the fewest obstacle collisions, then the most arrivals, then
+    the smallest summed arrival spread, then the smallest phase-3 eq-24 sum. Without:
+    the smallest phase-3 eq-24 weighted sum on the training world (the tuner's own
+    criterion). The test maps and the unseen maps play no part in either."""
     cands = [c for c in chains if c["algorithm"] == algorithm]
     if not cands:
         raise ValueError(f"no {algorithm} chain")
-    return min(cands, key=lambda c: (c["phases"]["coordinate"]["weighted"], c["seed"]))
+
+    def key(c):
+        w = c["phases"]["coordinate"]["weighted"]
+        v = (validation or {}).get(c["seed"])
+        if v is None:
+            return (0, 0, 0.0, w, c["seed"]) if not validation else (
+                float("inf"), 0, 0.0, w, c["seed"])
+        return (v["collisions"], -v["arrived"], v["spread"], w, c["seed"])
+    return min(cands, key=key)
 
 
 def retarget_expects(text: str, path: str = "<trained>") -> str:
