@@ -212,3 +212,57 @@ def test_handcoded_switch_in_an_episode_follows_its_rule(ctl):
         assert r.behaviour[t] == (1 if not avoid else 2 if mirrored else 0)
     d = r.to_json()
     assert set(d["behaviour"]) <= {"seek", "avoid", "avoid-mirrored"}
+
+
+HELD_AVOID = """\
+system avoid: tsk 0
+  domain dist in [0, 80] m
+    near = trapezoid(0, 0, 15, 25)
+  input L1, L2, L3, L4, L5, L6, L7: dist
+  output theta in [-90, 90] deg
+    default: 0
+{hold}  rule 1: if L4 is near then theta = 20
+"""
+
+
+def _held_stack(tmp_path, hold: bool):
+    import shutil
+
+    d = tmp_path / ("held" if hold else "plain")
+    d.mkdir()
+    (d / "flc1_avoid.fz").write_text(HELD_AVOID.format(hold="    hold: yes\n" if hold else ""))
+    for f in ("flc1_select.fz", "flc2.fz"):
+        shutil.copyfile(RULES / f, d / f)
+    return Controllers.from_dir(d)
+
+
+def test_held_outputs_keep_each_robots_last_value(tmp_path):
+    """`hold: yes` in the simulator: where no rule fires a robot keeps its own last
+    output (the held kernel's k(x), call after call, on that robot's scans)."""
+    from fzc.module import load_text
+
+    wall = "[[obstacle]]\ntype = \"segment\"\na = [40, 30]\nb = [40, 70]\n"
+    # two robots heading at the wall, the second 20 m behind: each sees it at its own time
+    w = world(wall, scenario="target = [90, 50]\nstarts = [[10, 45, 0], [10, 20, 0]]")
+    opts = Options(switch="avoid", coordination=False)
+    held = run_episode(w, _held_stack(tmp_path, True), opts)
+    plain = run_episode(w, _held_stack(tmp_path, False), opts)
+    k = load_text(HELD_AVOID.format(hold="    hold: yes\n")).compile()
+    turned_on = False
+    for r in held.robots:
+        k.reset()
+        want = np.array([k(L)[0] for L in r.lidar])  # the robot's own sequence of calls
+        got = (np.degrees(np.diff(r.trajectory[:, 2])) + 180.0) % 360.0 - 180.0  # wrapped
+        step = np.clip(want, -10.0, 10.0)  # 20 deg/s * 0.5 s
+        assert got == pytest.approx(step, abs=1e-9)
+        # once it turned, it keeps turning after the wall leaves the `near` band
+        fired = np.flatnonzero(r.lidar[:, 3] < 25)
+        if fired.size:
+            after = np.flatnonzero(r.lidar[fired[0]:, 3] >= 25) + fired[0]
+            assert after.size and np.all(want[after] == 20.0)
+            turned_on = True
+    assert turned_on
+    # without hold the default 0 applies there: straight on, another path
+    p = plain.robots[0]
+    assert np.any(np.diff(p.trajectory[:, 2]) == 0.0)
+    assert not np.allclose(p.trajectory[-1], held.robots[0].trajectory[-1])

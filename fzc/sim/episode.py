@@ -17,6 +17,8 @@ One step, all robots seeing the poses of the step's start:
   4. per robot: the switch (fuzzy selector, hand-coded, avoid-only,
      seek-only) picks seek (turn toward theta_tgt, or theta_adj with FLC2) or
      avoid (the avoidance controller's heading change, degrees -> radians);
+     a controller's held outputs (`hold: yes`) keep each robot's own last value
+     (FLC2's: the team's), from the output's default at the start;
   5. move (robots.step), arrival by interpolation, leave the map.
 """
 
@@ -30,6 +32,8 @@ from fzc.sim import baseline, coordinator, lidar, robots
 # -- bindings: scenario.py replaces this block in the generated copy --
 avoid_eval = avoid_prep = select_eval = select_prep = flc2_eval = flc2_prep = None
 AVOID_W = SELECT_W = FLC2_W = 1
+AVOID_HOLD_OUT = AVOID_HOLD_AUX = SELECT_HOLD_OUT = SELECT_HOLD_AUX = None
+FLC2_HOLD_OUT = FLC2_HOLD_AUX = None
 # -- end of bindings --
 
 _nb = njit(cache=True, error_model="numpy")
@@ -40,6 +44,30 @@ B_AVOID, B_SEEK, B_AVOID_MIRRORED = 0, 1, 2
 # per-robot result columns: floats, ints
 F_ARRIVAL, F_FINAL_DIST, F_PATH, F_L7DEV, F_MIN_CLEAR, N_F = 0, 1, 2, 3, 4, 5
 I_COLLISIONS, I_CONTACTS, I_STEPS, I_SCANS, N_I = 0, 1, 2, 3, 4
+
+
+@_nb
+def _hold_state(aux, hold_aux, n):
+    """Held outputs' values (`hold: yes`), one row per robot: their defaults at the start."""
+    s = np.empty((n, hold_aux.shape[0]))
+    for i in range(n):
+        for j in range(hold_aux.shape[0]):
+            s[i, j] = aux[hold_aux[j]]
+    return s
+
+
+@_nb
+def _held(aux, hold_aux, state, i):
+    """Before a call for robot i: where nothing fires, its held outputs give state[i]."""
+    for j in range(hold_aux.shape[0]):
+        aux[hold_aux[j]] = state[i, j]
+
+
+@_nb
+def _keep(out, hold_out, state, i):
+    """After the call: robot i's held outputs are what it just got."""
+    for j in range(hold_out.shape[0]):
+        state[i, j] = out[hold_out[j]]
 
 
 @_nb
@@ -87,6 +115,10 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     WS = np.empty(SELECT_W)
     W2 = np.empty(FLC2_W)
     left = np.zeros(n, np.bool_)  # arrived in this step
+    # held outputs (hold: yes): each robot's own last values, FLC2's one team's
+    hA = _hold_state(auxA, AVOID_HOLD_AUX, n)
+    hS = _hold_state(auxS, SELECT_HOLD_AUX, n)
+    h2 = _hold_state(aux2, FLC2_HOLD_AUX, 1)
     resf[:, :] = 0.0
     resi[:, :] = 0
     resf[:, F_ARRIVAL] = np.nan
@@ -141,7 +173,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
         if coord:
             m = coordinator.rank(D, active, order)
             coordinator.inputs(D, v, order, m, x2)
+            _held(aux2, FLC2_HOLD_AUX, h2, 0)
             flc2_eval(x2, th2, aux2, out2, W2)
+            _keep(out2, FLC2_HOLD_OUT, h2, 0)
             coordinator.factors(out2[0], out2[1], D, order, m, o.theta_max_adj, o.adj_sign,
                                 alpha, adj)
         # 4. behaviour and control
@@ -155,7 +189,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 for j in range(S):
                     xs[j + 1] = L[i, j]
                 xs[S + 1] = D[i]
+                _held(auxS, SELECT_HOLD_AUX, hS, i)
                 select_eval(xs, thS, auxS, out1, WS)
+                _keep(out1, SELECT_HOLD_OUT, hS, i)
                 seek = not (out1[0] < 0.5)  # 0 avoid, 1 seek; NaN (nothing fired): seek
             elif o.switch == HANDCODED:
                 av, mirrored = baseline.decide(L[i], D[i], o.switch_dist)
@@ -171,7 +207,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 else:
                     for j in range(S):
                         xa[j] = L[i, j]
+                _held(auxA, AVOID_HOLD_AUX, hA, i)
                 avoid_eval(xa, thA, auxA, out1, WA)
+                _keep(out1, AVOID_HOLD_OUT, hA, i)
                 turn[i] = -out1[0] * o.avoid_scale if mirrored else out1[0] * o.avoid_scale
                 beh[i] = B_AVOID_MIRRORED if mirrored else B_AVOID
             spd[i] = alpha[i] * w.v0 if coord else w.v0

@@ -134,6 +134,9 @@ class Controllers:
                       f"{role}_eval = _{role}.evaluate_into_nb",
                       f"{role}_prep = _{role}.prep_nb",
                       f"{role.upper()}_W = {int(k.workspace_size)}"]
+            for what in ("OUT", "AUX"):  # held outputs (hold: yes); none: empty
+                idx = [int(v) for v in getattr(_module_of(k)[1], f"HOLD_{what}", ())]
+                lines.append(f"{role.upper()}_HOLD_{what} = np.array({idx!r}, dtype=np.int64)")
         return load_source(template[:a] + "\n".join(lines) + template[b:])
 
 
