@@ -295,7 +295,8 @@ def _choice(results: Dict) -> str:
             "phase-3 sum is measured on the four robots of phase 3's training world, while "
             "the chains' controllers differ most in how they do off their training maps "
             "(the second full run's ten avoidance controllers, each with the hand-set "
-            "selector and FLC2, collided on 116 to 7839 steps over the same teams). Seed "
+            "selector and FLC2, collided on 116 to 7839 steps over the 17 teams of "
+            "benchmarks/teams.py; docs/tuning.md). Seed "
             f"{seed} was chosen ({val['seconds']:.0f} s); every chain: {rows}.")
 
 
