@@ -29,10 +29,12 @@ DEFUZZIFIERS = {
     "mamdani": ("centroid", "bisector", "mean_of_maximum", "smallest_of_maximum",
                 "largest_of_maximum"),
 }
+# Tsukamoto's: the points' weighted average, their weighted sum
+TSUKAMOTO = ("tsukamoto", "tsukamoto_sum")
 # what a system's `defuzzify:` may say: a mamdani system's may also be tsukamoto
 SYSTEM_DEFUZZIFIERS = {
     "tsk": DEFUZZIFIERS["tsk"],
-    "mamdani": DEFUZZIFIERS["mamdani"] + ("tsukamoto",),
+    "mamdani": DEFUZZIFIERS["mamdani"] + TSUKAMOTO,
 }
 # what an output's own `defuzzify:` may say, by system kind (a mamdani system
 # may hold TSK and Tsukamoto outputs: fuzzylite's hybrid engines)
@@ -49,7 +51,7 @@ def output_kind_of(system_kind: Optional[str], defuzzify: Optional[str]) -> Opti
         return system_kind
     if defuzzify in DEFUZZIFIERS["tsk"]:
         return "tsk"
-    if defuzzify == "tsukamoto":
+    if defuzzify in TSUKAMOTO:
         return "tsukamoto"
     if defuzzify in DEFUZZIFIERS["mamdani"]:
         return "mamdani"
@@ -64,8 +66,12 @@ SYSTEM_SETTINGS = {
     "aggregation": (("mamdani", "classify"), "aggregation"),
     "resolution": (("mamdani",), "resolution"),
     "classify": (("classify",), "classify mode"),
+    "hedges": (("mamdani",), "'hedges' value"),
 }
 CLASSIFY_MODES = ("winner", "weighted")
+# `hedges:` where a Mamdani conclusion's hedges apply: the term's membership
+# (the default) or the rule's strength (fuzzylite's)
+HEDGE_MEANINGS = ("membership", "strength")
 YES_NO = ("yes", "no")
 
 _NUMBER = re.compile(r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?")
@@ -420,7 +426,7 @@ def check_settings(ctx: Ctx, s: ir.System, kind: Optional[str]) -> None:
         _check_setting_value(ctx, st, kind, what)
 
 
-BLOCK_SETTINGS = ("and", "or", "implication", "activation")
+BLOCK_SETTINGS = ("and", "or", "implication", "activation", "enabled")
 # activation methods (fuzzylite's): name -> the numbers of parameters it takes
 ACTIVATIONS = {"general": (0,), "first": (0, 1, 2), "last": (0, 1, 2), "highest": (0, 1),
                "lowest": (0, 1), "proportional": (0,), "threshold": (2,)}
@@ -470,12 +476,16 @@ def check_block_settings(ctx: Ctx, b: ir.Block, kind: Optional[str]) -> None:
             if hint is None and st.key in SYSTEM_SETTINGS:
                 hint = f"'{st.key}' is a setting of the system or an output"
             ctx.error(f"unknown block setting '{st.key}'", st.key_span,
-                      hint=hint or "a block may set and, or, implication, activation")
+                      hint=hint or "a block may set and, or, implication, activation, "
+                      "enabled")
             continue
         if not _first_time(ctx, st, seen):
             continue
         if st.key == "activation":
             _check_activation(ctx, st)
+            continue
+        if st.key == "enabled":  # `enabled: no`: the block's rules are not evaluated
+            _word(ctx, st, YES_NO, "'enabled' value")
             continue
         kinds, what = SYSTEM_SETTINGS[st.key]
         if kind is not None and kind not in kinds:
@@ -513,6 +523,8 @@ def _check_setting_value(ctx: Ctx, st: ir.Setting, kind: Optional[str], what: st
         _word(ctx, st, OR_NORMS, "'or' norm" if key == "or" else "aggregation (an 'or' norm)")
     elif key == "classify":
         _word(ctx, st, CLASSIFY_MODES, what)
+    elif key == "hedges":
+        _word(ctx, st, HEDGE_MEANINGS, what)
     elif key == "defuzzify":
         _check_defuzzify(ctx, st, kind)
     elif key == "resolution":
@@ -552,21 +564,25 @@ def check_declarations(ctx: Ctx, scope: Scope) -> None:
             check_range(ctx, item.range)
             _check_domain_ref(ctx, scope, item)
             check_terms(ctx, scope, item.terms, "input", item.names[0] if item.names else "")
-            check_var_settings(ctx, item.settings, {"clip": YES_NO}, "an input")
+            check_var_settings(ctx, item.settings, {"clip": YES_NO, "enabled": YES_NO},
+                               "an input")
         elif isinstance(item, ir.Let):
             _check_let_decl(ctx, scope, item)
         elif isinstance(item, ir.Output):
             _check_output(ctx, scope, item)
 
 
-def check_range(ctx: Ctx, r: Optional[ir.Range]) -> bool:
-    """A range must be finite and not empty: lo < hi."""
+def check_range(ctx: Ctx, r: Optional[ir.Range], empty_ok: bool = False) -> bool:
+    """A range is two numbers (either end may be infinite, as fuzzylite's: `[0, inf]`),
+    not empty (lo < hi; an output's may be one point, `empty_ok`)."""
     if r is None or r.lo is None or r.hi is None:
         return False
     for n in (r.lo, r.hi):
-        if not math.isfinite(n.value):
-            ctx.error(f"a range must be finite, not {fmt(n)}", n.span)
+        if math.isnan(n.value):
+            ctx.error(f"a range's ends are numbers, not {fmt(n)}", n.span)
             return False
+    if r.lo.value == r.hi.value and empty_ok and math.isfinite(r.lo.value):
+        return True
     if r.lo.value >= r.hi.value:
         word = "empty" if r.lo.value == r.hi.value else "inverted"
         ctx.error(f"{word} range [{fmt(r.lo)}, {fmt(r.hi)}]: the low end must be below "
@@ -642,7 +658,7 @@ def _check_output(ctx: Ctx, scope: Scope, o: ir.Output) -> None:
         for st in o.settings:
             if st.key == "clip" and st.value == "yes":
                 ctx.error(f"'{o.name}' has no range to clip to", st.value_span)
-    check_range(ctx, o.range)
+    check_range(ctx, o.range, empty_ok=True)
     if kind == "classify":
         ctx.error("a classify system's outputs are class labels", o.name_span,
                   hint=f"declare it 'output {o.name}: label | label ...'")
@@ -652,7 +668,8 @@ def _check_output(ctx: Ctx, scope: Scope, o: ir.Output) -> None:
     check_terms(ctx, scope, o.terms, where, o.name)
     own = [st for st in o.settings if st.key in OUTPUT_OWN]
     check_var_settings(ctx, [st for st in o.settings if st.key not in OUTPUT_OWN],
-                       {"default": None, "clip": YES_NO, "hold": YES_NO}, "an output")
+                       {"default": None, "clip": YES_NO, "hold": YES_NO, "enabled": YES_NO},
+                       "an output")
     _check_output_own(ctx, scope, o, own, okind)
 
 
@@ -662,7 +679,8 @@ OUTPUT_OWN = ("defuzzify", "aggregation", "resolution")
 
 def _check_output_own(ctx: Ctx, scope: Scope, o: ir.Output, own, okind) -> None:
     """An output's own defuzzify (any of its system kind's, and in a mamdani system
-    the TSK ones too), aggregation and resolution (Mamdani outputs)."""
+    the TSK ones too), aggregation (a TSK or Tsukamoto output's joins the shares of
+    a term) and resolution (Mamdani outputs)."""
     seen: Dict[str, ir.Setting] = {}
     kind = scope.kind
     for st in own:
@@ -680,11 +698,11 @@ def _check_output_own(ctx: Ctx, scope: Scope, o: ir.Output, own, okind) -> None:
                           hint="a mamdani system may hold TSK outputs, not the other way round")
                 continue
             _word(ctx, st, allowed, "defuzzifier")
+        elif st.key == "aggregation":  # a TSK or Tsukamoto output's joins a term's shares
+            _word(ctx, st, OR_NORMS, "aggregation (an 'or' norm)")
         elif okind != "mamdani":
             ctx.error(f"'{st.key}' applies to a Mamdani output; '{o.name}' is "
                       f"{'a TSK' if okind == 'tsk' else 'a Tsukamoto'} output", st.key_span)
-        elif st.key == "aggregation":
-            _word(ctx, st, OR_NORMS, "aggregation (an 'or' norm)")
         else:
             _check_setting_value(ctx, st, kind, "resolution")
 
@@ -817,9 +835,11 @@ def _check_formula(ctx: Ctx, scope: Scope, t: ir.Term, where: str) -> None:
                           f"this system also has {s.what} named 'x'", e.span,
                           hint="rename that variable")
             return
-        if e.name == "x" and s is None:
-            ctx.error("a TSK output's formula has no x: it reads inputs and earlier TSK "
-                      "outputs", e.span)
+        if e.name == "x":  # a TSK output's: the rule's strength (fuzzylite's degree)
+            if s is not None:
+                ctx.error(f"'x' in a TSK output's formula is the rule's strength, but this "
+                          f"system also has {s.what} named 'x'", e.span,
+                          hint="rename that variable")
             return
         if where == "mamdani_output":
             ctx.error(f"a Mamdani output's formula is a function of x alone, not of "
@@ -860,10 +880,6 @@ def _check_term(ctx: Ctx, scope: Scope, t: ir.Term, where: str) -> None:
         whose = {"input": "an input's", "mamdani_output": "a mamdani output's"}.get(
             where, "a tsukamoto output's")
         ctx.error(f"'{t.kind}' is a TSK output term; {whose} terms are membership functions",
-                  t.kind_span)
-        return
-    if where == "tsk_output" and t.kind not in output_only:
-        ctx.error(f"a tsk output's terms are constant(...) or linear(...), not '{t.kind}'",
                   t.kind_span)
         return
     if where == "tsukamoto_output" and t.kind not in term_kinds.MONOTONIC:

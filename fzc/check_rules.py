@@ -14,7 +14,6 @@ from typing import Dict, Iterator, List, Optional, Tuple
 from . import ir
 from .check import Ctx, Scope, check_block_settings, fmt, quote_list
 from .errors import did_you_mean
-from .terms import OUTPUT_ONLY
 
 # function -> (least, most) number of arguments (None: no limit)
 FUNCTIONS = {
@@ -24,6 +23,9 @@ FUNCTIONS = {
     "lt": (2, 2), "le": (2, 2), "gt": (2, 2), "ge": (2, 2), "eq": (2, 2), "neq": (2, 2),
     "floor": (1, 1), "ceil": (1, 1), "acos": (1, 1), "asin": (1, 1), "atan": (1, 1),
     "sinh": (1, 1), "cosh": (1, 1), "tanh": (1, 1), "log10": (1, 1),
+    "round": (1, 1), "log1p": (1, 1), "acosh": (1, 1), "asinh": (1, 1), "atanh": (1, 1),
+    "fmod": (2, 2), "mod": (2, 2),
+    "logical_and": (2, 2), "logical_or": (2, 2), "logical_not": (1, 1),
 }
 _LABEL = re.compile(r"[A-Za-z_][A-Za-z0-9_]*|[0-9]+")
 
@@ -115,7 +117,7 @@ def _condition_name(ctx: Ctx, env: Env, e: ir.Var) -> None:
 
 
 def check_is(ctx: Ctx, env: Env, node: ir.Is) -> None:
-    """`x is T`: x an input, derived input or alias; T one of its terms."""
+    """`x is T`: x an input, derived input, alias or disabled output (0); T one of its terms."""
     scope, var = env.scope, node.var
     alias, target = env.resolve(var)
     if target is None:
@@ -125,6 +127,13 @@ def check_is(ctx: Ctx, env: Env, node: ir.Is) -> None:
         if s is None:
             ctx.error(f"undefined input '{var}'", node.var_span,
                       hint=did_you_mean(var, scope.readable() + list(env.aliases)))
+            return
+        if s.kind == "output" and _disabled(s.decl):
+            # fuzzylite: a proposition on a disabled variable is 0, hedges and all
+            terms = scope.output_terms(target)
+            if node.term not in terms:
+                ctx.error(f"'{var}' has no term '{node.term}'", node.term_span,
+                          hint=did_you_mean(node.term, terms))
             return
         if s.kind not in ("input", "derived"):
             ctx.error(f"'{var}' is {s.what}, not an input", node.var_span,
@@ -140,6 +149,12 @@ def check_is(ctx: Ctx, env: Env, node: ir.Is) -> None:
     shown = f"'{var}' ({target} here)" if alias else f"'{var}'"
     hint = did_you_mean(node.term, terms) or (None if terms else f"'{target}' has no terms")
     ctx.error(f"{shown} has no term '{node.term}'", node.term_span, hint=hint)
+
+
+def _disabled(decl) -> bool:
+    """A numeric output that says `enabled: no` (conditions on it are 0)."""
+    return isinstance(decl, ir.Output) and not decl.classes and any(
+        st.key == "enabled" and st.value == "no" for st in decl.settings)
 
 
 def _not_input_hint(kind: str, name: str) -> Optional[str]:
@@ -381,7 +396,7 @@ def _tsk_is(ctx: Ctx, scope: Scope, c: ir.IsTerm) -> None:
         ctx.error(f"'{c.output}' has no term '{c.term}'", c.term_span,
                   hint=did_you_mean(c.term, terms)
                   or "a tsk output's terms are constant(v) or linear(c0, c1, ...)")
-    elif t.kind in OUTPUT_ONLY or t.kind == "formula":
+    else:  # constant, linear, formula, or a membership of the strength (fuzzylite's)
         scope.used_terms.add((id(o), c.term))
 
 

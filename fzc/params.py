@@ -10,6 +10,7 @@ no parameters: their rules read the source block's slots.
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
@@ -59,7 +60,11 @@ def rule_labels(system: ir.System) -> List[Tuple[ir.Rule, str]]:
 
 
 def _range(r: Optional[ir.Range]):
-    return (r.lo.value, r.hi.value) if r is not None else None
+    """(lo, hi), or None: no range, or one that gives no bounds (infinite, one point)."""
+    if r is None or not (math.isfinite(r.lo.value) and math.isfinite(r.hi.value)) \
+            or r.lo.value >= r.hi.value:
+        return None
+    return (r.lo.value, r.hi.value)
 
 
 def slots(system: ir.System) -> List[Slot]:

@@ -118,8 +118,9 @@ KINDS: Dict[str, TermKind] = {k.name: k for k in _KINDS}
 # kinds usable only as TSK output terms (they are not membership functions)
 OUTPUT_ONLY = {"constant", "linear"}
 
-# parameters that may be infinite (fuzzylite's open shoulders): kind -> {index:
-# the sign it may have (0: either)}; the formulas below give the limit there
+# fuzzylite's open shoulders: kind -> {index: the sign (0: either)}; the formulas
+# below give the limit there (1 on that whole side). Any other parameter of a
+# membership function may be infinite too (infinite_ok), with fuzzylite's values.
 INFINITE: Dict[str, Dict[int, int]] = {
     "triangle": {0: -1, 2: 1},
     "trapezoid": {0: -1, 1: -1, 2: 1, 3: 1},
@@ -128,9 +129,11 @@ INFINITE: Dict[str, Dict[int, int]] = {
 
 
 def infinite_ok(kind: str, index: int, value: float) -> bool:
-    """True when parameter `index` of `kind` may be the infinite `value`."""
-    sign = INFINITE.get(kind, {}).get(index)
-    return sign is not None and (sign == 0 or (value > 0) == (sign > 0))
+    """True when parameter `index` of `kind` may be the infinite `value`: any
+    parameter of a membership function (the open shoulders above give the limit;
+    elsewhere the formulas' IEEE arithmetic gives fuzzylite's values, e.g.
+    `triangle(0, inf, 1)` is 0 everywhere); not those of constant and linear."""
+    return kind in KINDS and kind not in OUTPUT_ONLY
 
 # `NAME = formula(EXPR)` (fuzzylite's Function) is not a registered kind: it
 # takes an arithmetic expression, not numbers (ir.Term.formula; its args are
@@ -355,11 +358,12 @@ def _arc(x, s, e):
     """sqrt(r^2 - (x - e)^2) / |r| between start and end (r = e - s), 0 on start's side,
     1 past end; start == end: 0 (as fuzzylite)."""
     r = e - s
-    if r == 0:
+    if s == e:
         return np.zeros_like(x)
-    inside = (s <= x) & (x <= e) if s < e else (e <= x) & (x <= s)
+    c = s + r  # fuzzylite's centre (NaN for an infinite start: then 0 or 1)
+    inside = (s <= x) & (x <= c) if s < e else (c <= x) & (x <= s)
     past = x > e if s < e else x < e
-    return np.where(inside, np.sqrt(np.maximum(0.0, r * r - np.square(x - e))) / abs(r),
+    return np.where(inside, np.sqrt(np.maximum(0.0, r * r - np.square(x - c))) / abs(r),
                     np.where(past, 1.0, 0.0))
 
 

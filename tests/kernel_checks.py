@@ -52,8 +52,13 @@ def _aggregate(ref, o, w_row):
     agg = None
     for k, _, c in ref._concluding(o.name):
         t = o.terms[c.term]
-        m = apply_hedges(c.hedges, terms.membership(t.kind, y, t.args))
-        part = ref._implication(np.array([w_row[k]])[:, None], m[None, :])[0]
+        m = terms.membership(t.kind, y, t.args)
+        w = np.array([w_row[k]])
+        if ref.tables.hedges == "strength":  # the hedges weigh the rule
+            w = apply_hedges(c.hedges, w)
+        else:
+            m = apply_hedges(c.hedges, m)
+        part = ref._implication(w[:, None], m[None, :])[0]
         agg = part if agg is None else ref._aggregation(agg, part)
     return agg
 

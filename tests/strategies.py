@@ -31,7 +31,8 @@ from fzc.terms import KINDS
 
 _KW = sorted(KEYWORDS)
 _HEDGES = ("not", "very", "somewhat", "extremely", "seldom", "any")
-_FUNCS = ("abs", "min", "max", "sqrt", "exp", "log", "sin", "cos", "tan", "atan2", "pow", "clip")
+_FUNCS = ("abs", "min", "max", "sqrt", "exp", "log", "sin", "cos", "tan", "atan2", "pow", "clip",
+          "mod", "fmod", "round", "log1p", "logical_and", "logical_or", "logical_not")
 _UNITS = ("m", "deg", "m/s", "m/s^2", "%", "°C", "rad", "s", "in", "kg.m")
 
 # ---------------------------------------------------------------- atoms

@@ -108,14 +108,17 @@ def test_fll_round_trip_reproduces_fuzzylite(rel):
 
 # what .fz still lacks (docs/interop.md), written into an example: an error at its place
 GAP_EDITS = {
-    "a disabled output": ("  lock-previous: false\n", "  lock-previous: false\n  enabled: false\n"),
+    # (old text, new text, what the error points at)
+    "an input's formula reading an output": (
+        "term: NEAR_9 Triangle 8.000 9.000 10.000", "term: NEAR_9 Function outputFx * x",
+        "NEAR_9"),
 }
 
 
 @pytest.mark.parametrize("what", sorted(GAP_EDITS))
 def test_a_construct_fz_lacks_is_an_error_at_its_place(what):
     rel = "takagi_sugeno/approximation.fll"
-    old, new = GAP_EDITS[what]
+    old, new, at = GAP_EDITS[what]
     text = (EXAMPLES / rel).read_text()
     assert old in text
     text = text.replace(old, new, 1)
@@ -123,7 +126,7 @@ def test_a_construct_fz_lacks_is_an_error_at_its_place(what):
         interop.import_text(text, rel)
     d = e.value.diagnostics[0]
     line = text.splitlines()[d.line - 1]
-    assert d.path == rel and line[d.col - 1:].startswith("enabled: false")
+    assert d.path == rel and line[d.col - 1:].startswith(at)
     assert str(e.value).startswith(f"{rel}:{d.line}:{d.col}: error:")
 
 

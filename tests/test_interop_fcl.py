@@ -120,13 +120,24 @@ def imp(text, path="t.fcl"):
     return interop.import_text(text, path)
 
 
-def test_the_standards_example_needs_tsk_aggregation():
+def test_the_standards_example_joins_a_repeated_singleton_by_its_accu():
     # ACCU MAX over a singleton concluded twice: its weight is the larger activation
-    with pytest.raises(FzError) as e:
-        imp(STANDARD)
-    d = e.value.diagnostics[0]
-    assert "aggregates repeated activations of term 'closed' with Maximum" in d.message
-    assert (d.line, d.col) == (29, 62)
+    got = imp(STANDARD)
+    assert "    aggregation: max\n" in got.text
+    X = np.array([[t, p] for t in np.linspace(0, 40, 17) for p in np.linspace(0, 100, 21)])
+    fll = interop.export_text(got.text, "fll").text
+    assert "aggregation: Maximum" in fll
+    fl = pytest.importorskip("fuzzylite")
+    eng = fl.FllImporter().from_string(fll)
+    for j, v in enumerate(eng.input_variables):
+        v.value = X[:, j]
+    eng.process()
+    want = np.column_stack([v.value for v in eng.output_variables])
+    for backend in ("reference", "numba"):
+        k = fzc.load_text(got.text).compile(backend=backend)
+        assert np.allclose(k.batch(X), want, rtol=1e-9, atol=1e-12, equal_nan=True)
+    summed = fzc.load_text(imp(STANDARD.replace("ACCU := MAX;", "ACCU := SUM;")).text)
+    assert not np.allclose(summed.compile(backend="reference").batch(X), want, equal_nan=True)
 
 
 def test_the_standards_example_is_a_tsk_system_of_singletons():

@@ -9,6 +9,7 @@ import fzc
 from fzc import interop
 from fzc.errors import FzError
 from fzc.interop.fll import read_fll, write_fll
+from fll_checks import fuzzylite_rows
 
 fl = pytest.importorskip("fuzzylite")
 
@@ -261,15 +262,7 @@ def test_and_with_conjunction_none_is_an_error_at_the_and():
 
 
 @pytest.mark.parametrize("change, needle, line", [
-    (("activation: General", "activation: none"), "activation 'none'", 23),
-    (("then y is a", "then y is very a"), "hedge 'very' in a conclusion", 24),
-    (("enabled: true\n  range: 0.000 1.000\n  lock-range: false\n  term: lo",
-      "enabled: false\n  range: 0.000 1.000\n  lock-range: false\n  term: lo"),
-     "disabled", 3),
-    (("defuzzifier: Centroid 100\n  default: nan\n  lock-previous: false\n"
-      "  term: a Triangle 0.000 0.250 0.500\n  term: b Triangle 0.500 0.750 1.000",
-      "defuzzifier: WeightedSum Tsukamoto\n  default: nan\n  lock-previous: false\n"
-      "  term: a Ramp 0 1\n  term: b Ramp 1 0"), "Tsukamoto inference with WeightedSum", 13),
+    (("term: hi Triangle 0.000 1.000 1.000", "term: hi Function y * x"), "reads 'y'", 7),
 ])
 def test_what_fz_lacks_is_an_error_naming_it_at_its_place(change, needle, line):
     e = error(FLL.replace(*change))
@@ -428,7 +421,7 @@ def test_function_terms_become_formulas_and_reproduce_fuzzylite():
 
 
 @pytest.mark.parametrize("formula, needle", [
-    ("x ^ 2", "the operator '^'"),
+    ("x < 2", "the operator '<'"),
     ("erf(x)", "the function 'erf'"),
     ("2 * z", "reads 'z'"),
     ("x", "has the name of the variable 'x' too"),
@@ -502,8 +495,13 @@ def test_open_shoulders_import_and_others_infinities_are_refused():
                                eng.output_variables[0].value, atol=1e-9, equal_nan=True)
     # and back out: fuzzylite's spelling
     assert "term: lo Trapezoid -inf -inf 0.2 0.6" in interop.export_text(got, "fll", "e.fz").text
-    e = error(HEAD.replace("Triangle 0.000 1.000 1.000", "Triangle 0 inf 1") + OUT + BLOCK)
-    assert "an infinite parameter in a Triangle term" in str(e) and where(e) == ("e.fll", 7, 9)
+    # other infinities are fuzzylite's arithmetic (tests/test_interop_terms.py); a TSK
+    # output's terms take finite numbers where its default is a number (else formulas,
+    # tests/test_interop_gaps.py)
+    tsk = NORM_TSK_OUT.replace("term: a Constant 0.2", "term: a Constant inf").replace(
+        "default: nan", "default: 0.5")
+    e = error(HEAD + tsk + BLOCK.replace("implication: Minimum", "implication: none"))
+    assert "an infinite parameter in a Constant term" in str(e) and where(e)[1] == 16
 
 
 # activation methods: every one (and its parameters), Mamdani and TSK, against
@@ -533,15 +531,7 @@ ACTIVATIONS = {
     "Threshold >= 0.5": "threshold ge 0.5"}
 
 
-def _fuzzylite_rows(text, X):
-    eng = fl.FllImporter().from_string(text)
-    out = []
-    for row in X:
-        for j, v in enumerate(eng.input_variables):
-            v.value = float(row[j])
-        eng.process()
-        out.append([float(np.asarray(v.value).reshape(-1)[0]) for v in eng.output_variables])
-    return np.array(out)
+_fuzzylite_rows = fuzzylite_rows
 
 
 @pytest.mark.parametrize("kind", ["mamdani", "tsk"])

@@ -303,6 +303,8 @@ class Generator:
         D, low = self.D, self.low
         if isinstance(node, L.Atom):
             return self.atom(node)
+        if isinstance(node, L.Zero):  # a disabled input's condition
+            return self.c(0.0)
         if isinstance(node, L.Not):
             return D.name(f"{self.c(1.0)} - {D.name(self.cond(node.operand))}")
         if isinstance(node, L.Named):
@@ -347,7 +349,7 @@ class Generator:
         low, D, c = self.low, self.D, self.c
         acc: Dict[int, List[str]] = {}  # tsk output -> [num, den]
         strengths: Dict[int, Dict[int, str]] = {}  # class output -> class -> strength
-        rows: Dict[int, int] = {}  # rule index -> strength row (Mamdani)
+        rows: Dict[tuple, int] = {}  # (rule index, strength hedges) -> strength row (Mamdani)
         for k, o in enumerate(low.outputs):
             if o.kind in ("tsk", "tsukamoto"):
                 acc[k] = [D.tmp(c(0.0), "num"), D.tmp(c(0.0), "den")]
@@ -359,31 +361,32 @@ class Generator:
                  if isinstance(cons, L.TermValue) and cons.formula is not None
                  and _reads_outputs(cons.formula)}
         deferred: Dict[int, List[Tuple[str, object]]] = {k: [] for k in later}
+        # TSK and Tsukamoto outputs with an `aggregation:`: shares by term, made at the output
+        groups: Dict[int, list] = {k: [] for k, o in enumerate(low.outputs)
+                                   if o.kind in ("tsk", "tsukamoto") and o.aggregation}
         def consume(r_i, r, s, on=None):
             """Rule r_i's consequents, of strength s (`on`: whether its block's
             activation activates it; None: every rule is)."""
             for k, cons in r.consequents:
                 o = low.outputs[k]
-                if k in later:
+                if k in groups:
+                    self.join(groups[k], o.aggregation, s, cons, on)
+                elif k in later:
                     deferred[k].append((s, cons, on))
                 elif o.kind == "tsk":
                     acc[k] = self.tsk_sum(acc[k], s, cons, on)
                 elif o.kind == "tsukamoto":
                     w = T.hedges(cons.hedges, D, s) if cons.hedges else s
-                    if on is not None:
-                        w = D.tmp(f"({w} if {on} else {c(0.0)})", "w")
-                    wk = w if cons.mf.height is None else D.tmp(f"{w} / {c(cons.mf.height)}")
-                    z = D.name(T.tsukamoto(cons.mf.kind, D, wk, [self.p(p) for p in cons.mf.params]))
-                    num, den = acc[k]
-                    acc[k] = [D.tmp(f"({num} if {w} == {c(0.0)} else {num} + {w} * {z})", "num"),
-                              D.tmp(f"{den} + {w}", "den")]
+                    acc[k] = self.tsukamoto_sum(acc[k], w, cons, on)
                 elif o.kind == "class":
                     old = strengths[k].get(cons.index)
                     strengths[k][cons.index] = s if old is None else D.name(
                         T.norm("or", low.aggregation, D, old, s))
-                elif r_i not in rows:
-                    rows[r_i] = self.row()
-                    D.emit(f"W[{rows[r_i]} + i] = {s}")
+                elif (r_i, cons.strength) not in rows:  # its (hedged) strength's row
+                    key = (r_i, cons.strength)
+                    rows[key] = self.row()
+                    w = T.hedges(cons.strength, D, s) if cons.strength else s
+                    D.emit(f"W[{rows[key]} + i] = {w}")
 
         pending: List[Tuple[int, object, str]] = []  # rules of a block with an activation
         for r_i, r in enumerate(low.rules):
@@ -408,6 +411,10 @@ class Generator:
             D.emit(f"# fz:{o.line} output {o.name}")
             for s, cons, on in deferred.get(k, ()):
                 acc[k] = self.tsk_sum(acc[k], s, cons, on)
+            for _, w, st, cons in groups.get(k, ()):
+                on = None if st == "True" else st
+                acc[k] = (self.tsk_sum(acc[k], w, cons, on, hedged=False) if o.kind == "tsk"
+                          else self.tsukamoto_sum(acc[k], w, cons, on))
             if o.kind in ("tsk", "tsukamoto"):
                 self.tsk_output(k, o, *acc[k])
             elif o.kind == "class":
@@ -415,12 +422,49 @@ class Generator:
             else:
                 self.mamdani_output(k, o, rows)
 
-    def tsk_sum(self, acc: List[str], s: str, cons, on: Optional[str] = None) -> List[str]:
-        """[num, den] after one TSK consequent of strength s (its hedges weigh s);
-        a rule its block's activation leaves out (`on` false) takes no part."""
-        D = self.D
-        z = D.name(self.tsk_value(cons))
+    def join(self, groups: list, agg: str, s: str, cons, on: Optional[str]) -> None:
+        """One more conclusion of an output with an `aggregation:` (the
+        reference's `_shares`): one of a term (negated ones apart) joins that
+        term's share, [key, strength, started, consequent]: its strength the
+        aggregation of theirs (hedged; where activated), started where any is."""
+        D, c = self.D, self.c
         w = T.hedges(cons.hedges, D, s) if getattr(cons, "hedges", ()) else s
+        term = getattr(cons, "term", None)
+        key = None if term is None else (term, cons.sign)
+        g = next((x for x in groups if key is not None and x[0] == key), None)
+        if g is None:
+            w0 = w if on is None else D.tmp(f"({w} if {on} else {c(0.0)})", "w")
+            groups.append([key, w0, "True" if on is None else on, cons])
+            return
+        both = D.name(T.norm("or", agg, D, g[1], w))
+        new = both if g[2] == "True" else D.tmp(f"({both} if {g[2]} else {w})", "w")
+        if on is None:
+            g[2] = "True"
+        else:
+            new = D.tmp(f"({new} if {on} else {g[1]})", "w")
+            g[2] = g[2] if g[2] == "True" else D.tmp(f"({g[2]} or {on})", "on")
+        g[1] = new
+
+    def tsukamoto_sum(self, acc: List[str], w: str, cons, on: Optional[str]) -> List[str]:
+        """[num, den] after one Tsukamoto share of strength w (hedged): its
+        term's point at w; a share of strength 0 (or not activated) takes no part."""
+        D, c = self.D, self.c
+        if on is not None:
+            w = D.tmp(f"({w} if {on} else {c(0.0)})", "w")
+        wk = w if cons.mf.height is None else D.tmp(f"{w} / {c(cons.mf.height)}")
+        z = D.name(T.tsukamoto(cons.mf.kind, D, wk, [self.p(p) for p in cons.mf.params]))
+        num, den = acc
+        return [D.tmp(f"({num} if {w} == {c(0.0)} else {num} + {w} * {z})", "num"),
+                D.tmp(f"{den} + {w}", "den")]
+
+    def tsk_sum(self, acc: List[str], s: str, cons, on: Optional[str] = None,
+                hedged: bool = True) -> List[str]:
+        """[num, den] after one TSK consequent of strength s (its hedges weigh s
+        unless `hedged` is False: s is hedged already); a rule its block's
+        activation leaves out (`on` false) takes no part."""
+        D = self.D
+        w = T.hedges(cons.hedges, D, s) if hedged and getattr(cons, "hedges", ()) else s
+        z = D.name(self.tsk_value(cons, w))
         num, den = acc
         if on is not None:
             return [D.tmp(f"(_fma({w}, {z}, {num}) if {on} else {num})", "num"),
@@ -467,7 +511,9 @@ class Generator:
             ons = [D.tmp(f"{s} {self._CMP[cmp]} {c(thr)}", "on") for s in ss]
         return [(D.tmp(f"({s} if {on} else {c(0.0)})", "act"), on) for s, on in zip(ss, ons)]
 
-    def tsk_value(self, cons) -> str:
+    def tsk_value(self, cons, w: Optional[str] = None) -> str:
+        """A TSK consequent's value; of a membership term, its membership of the
+        (hedged) strength w (fuzzylite's TakagiSugeno z = T(w))."""
         D = self.D
         if isinstance(cons, L.Linear):
             parts = []
@@ -476,8 +522,10 @@ class Generator:
             z = D.name(parts[0])
             for part in parts[1:]:
                 z = D.tmp(f"{z} + {part}", "z")
-        elif cons.kind == "formula":
-            z = D.name(self.fexpr(D, cons.formula, {}))
+        elif cons.kind == "formula":  # x: the strength
+            z = D.name(self.fexpr(D, cons.formula, {} if w is None else {"x": w}))
+        elif cons.mf is not None:
+            z = self.strength_membership(cons.mf, w)
         elif cons.kind == "constant":
             z = self.p(cons.params[0])
         else:
@@ -490,6 +538,15 @@ class Generator:
                     acc = D.tmp(f"{acc} + {self.p(P[j])} * {self.var(D, 'd', j - 1)}", "z")
                 z = D.tmp(f"{self.p(P[0])} + {acc}", "z")
         return z if cons.sign > 0 else D.tmp(f"-{z}", "z")
+
+    def strength_membership(self, mf: L.MF, w: str) -> str:
+        """A TSK output term's membership of a rule's strength w, times its height."""
+        D = self.D
+        if mf.kind in T.ROW_KINDS:
+            m = D.tmp(f"interp({w}, aux, {self.discrete_points(mf)}, {len(mf.params) // 2})", "z")
+        else:
+            m = D.name(T.exact_membership(mf.kind, D, w, [self.p(k) for k in mf.params]), "z")
+        return m if mf.height is None else D.tmp(f"{self.c(mf.height)} * {m}", "z")
 
     def finish(self, b: Body, o: L.Output, v: str) -> str:
         if o.clip and o.range is not None:
@@ -546,7 +603,7 @@ class Generator:
 
     # ------------------------------------------------------------ Mamdani
     def grid_mu(self, k: int, o: L.Output, fz: L.Fuzzy, R: int, ybase: int) -> int:
-        key = ("mu", k, fz)
+        key = ("mu", k, fz.mf, fz.hedges)
         if key not in self.memo:
             base = self.aux(R)
             b = self.body("        ")
@@ -568,11 +625,13 @@ class Generator:
             self.memo[key] = str(base)
         return int(self.memo[key])
 
-    def mamdani_output(self, k: int, o: L.Output, rows: Dict[int, int]) -> None:
+    def mamdani_output(self, k: int, o: L.Output, rows: Dict[tuple, int]) -> None:
         low, c = self.low, self.c
-        parts = [(rows[i], cons, r.implication or low.implication)
+        parts = [(rows[(i, cons.strength)], cons, r.implication or low.implication)
                  for i, r in enumerate(low.rules) for kk, cons in r.consequents if kk == k]
-        if not parts:
+        lo, hi = o.range
+        if not parts or not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            # nothing concludes it, or an infinite or one-point range (never defuzzified)
             self.out_rows.append((k, f"aux[{self.hold_slot(k, o)}]" if o.hold else c(o.default)))
             return
         R = o.resolution

@@ -23,6 +23,7 @@ from typing import Dict, Optional, Tuple, Union
 
 from .. import ir
 from ..params import slots
+from ..terms import OUTPUT_ONLY
 from .ref_ops import FUNCTIONS, HEDGES
 from .ref_rules import expand_rules
 from .ref_tables import Tables, err
@@ -51,6 +52,11 @@ class Atom:
 
 
 @dataclass(frozen=True)
+class Zero:
+    """`var is [hedges] term` on a disabled input (`enabled: no`): 0, NaN or not."""
+
+
+@dataclass(frozen=True)
 class Not:
     operand: "Cond"
 
@@ -72,7 +78,7 @@ class Named:
     name: str
 
 
-Cond = Union[Atom, Not, And, Or, Named]
+Cond = Union[Atom, Zero, Not, And, Or, Named]
 
 # derived-input arithmetic: ("var", i) | ("num", v) | ("bin", op, a, b) | ("neg", a)
 # | ("call", name, (args...)); in formula terms also ("x",) (the term's own
@@ -106,6 +112,8 @@ class TermValue:
     sign: float = 1.0
     hedges: Tuple[str, ...] = ()  # applied to the rule's strength
     formula: Optional[tuple] = None  # kind "formula": its Expr (("out", k) reads output k)
+    term: Optional[str] = None  # T's name: an output's `aggregation:` joins T's shares
+    mf: Optional[MF] = None  # a membership kind: T's membership of the strength (fuzzylite)
 
 
 @dataclass(frozen=True)
@@ -115,6 +123,8 @@ class Inverse:
 
     mf: MF
     hedges: Tuple[str, ...] = ()
+    term: Optional[str] = None  # T's name: an output's `aggregation:` joins T's shares
+    sign: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -122,7 +132,8 @@ class Fuzzy:
     """`y is [hedges] T` for a Mamdani output."""
 
     mf: MF
-    hedges: Tuple[str, ...] = ()
+    hedges: Tuple[str, ...] = ()  # applied to T's membership
+    strength: Tuple[str, ...] = ()  # `hedges: strength`: applied to the rule's strength
 
 
 @dataclass(frozen=True)
@@ -260,11 +271,16 @@ class _Lowerer:
         if isinstance(e, ir.Is):
             name = resolve(e.var)
             var = self.t.vars.get(name)
+            out = self.t.outputs.get(name) if var is None else None
+            if out is not None and not out.enabled and e.term in out.terms:
+                return Zero()  # a disabled output: 0, hedges and all (fuzzylite)
             if var is None or e.term not in var.terms:
                 raise err(f"'{name}' has no term '{e.term}'", e.span)
             for h in e.hedges:
                 if h not in HEDGES:
                     raise err(f"unknown hedge '{h}'", e.span)
+            if not var.enabled:
+                return Zero()
             return Atom(self.var_index[name], self.mf(var.terms[e.term]), tuple(e.hedges))
         if isinstance(e, ir.Not):
             return Not(self.cond(e.operand, resolve, stack, norms))
@@ -320,14 +336,18 @@ class _Lowerer:
             if h not in HEDGES:
                 raise err(f"unknown hedge '{h}'", c.span)
         if o.kind == "tsukamoto":
-            return k, Inverse(self.mf(t), tuple(c.hedges))
+            return k, Inverse(self.mf(t), tuple(c.hedges), c.term)
         if o.kind == "tsk":
             if t.kind == "linear" and len(t.args) != self.n_inputs + 1:
                 raise err(f"output '{o.name}', term '{t.name}' needs {self.n_inputs + 1} "
                           f"coefficients", t.span)
             return k, TermValue(t.kind, tuple(self.param(a) for a in t.args), sign,
                                 tuple(c.hedges),
-                                self.arith(t.formula, True) if t.kind == "formula" else None)
+                                self.arith(t.formula, True) if t.kind == "formula" else None,
+                                c.term, None if t.kind in OUTPUT_ONLY or t.kind == "formula"
+                                else self.mf(t))
+        if self.t.hedges == "strength":
+            return k, Fuzzy(self.mf(t), (), tuple(c.hedges))
         return k, Fuzzy(self.mf(t), tuple(c.hedges))
 
     def lower(self) -> Lowered:

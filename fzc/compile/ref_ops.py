@@ -188,6 +188,17 @@ FUNCTIONS = {
     "cosh": (np.cosh, 1),
     "tanh": (np.tanh, 1),
     "log10": (np.log10, 1),
+    "round": (np.round, 1),  # half to even, as numpy (fuzzylite's round)
+    "log1p": (np.log1p, 1),
+    "acosh": (np.arccosh, 1),
+    "asinh": (np.arcsinh, 1),
+    "atanh": (np.arctanh, 1),
+    "fmod": (np.fmod, 2),  # the sign of the dividend (C's fmod)
+    "mod": (np.remainder, 2),  # the sign of the divisor (fuzzylite's %)
+    # fuzzylite's logical operators: 1 or 0, any number but 0 true (NaN too)
+    "logical_and": (lambda a, b: np.where((a != 0) & (b != 0), 1.0, 0.0), 2),
+    "logical_or": (lambda a, b: np.where((a != 0) | (b != 0), 1.0, 0.0), 2),
+    "logical_not": (lambda a: np.where(a == 0, 1.0, 0.0), 1),
 }
 
 

@@ -20,7 +20,7 @@ global definitions and are not rebound by a block or a mirror.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Dict, FrozenSet, List, Optional, Tuple
 
 from .. import ir
@@ -66,6 +66,28 @@ def block_activation(b: ir.Block) -> Optional[Tuple]:
     return None if st is None else activation_of(st)
 
 
+def enabled(settings) -> bool:
+    """False for a declaration or block that says `enabled: no` (fuzzylite's
+    `enabled: false`)."""
+    return not any(st.key == "enabled" and st.value == "no" for st in settings)
+
+
+def _drop_disabled(system: ir.System, rules: List[ExpandedRule]) -> List[ExpandedRule]:
+    """A disabled block's rules are not evaluated; a consequent on a disabled output
+    does nothing (the rule is still there: it counts in its block's activation)."""
+    off = {o.name for o in system.outputs if not enabled(o.settings)}
+    dead = {b.name for b in system.blocks if isinstance(b, ir.Block) and not enabled(b.settings)}
+    out = []
+    for r in rules:
+        if r.block in dead:  # (a mirror of it is a block of its own)
+            continue
+        if any(c.output in off for c in r.rule.consequents):
+            kept = tuple(c for c in r.rule.consequents if c.output not in off)
+            r = replace(r, rule=replace(r.rule, consequents=kept))
+        out.append(r)
+    return out
+
+
 def _err(msg, span=None):
     """An FzError at span (line and column; the IR keeps no file name)."""
     if span is None:
@@ -73,8 +95,9 @@ def _err(msg, span=None):
     return FzError(Diagnostic(msg, line=span.line, col=span.col))
 
 
-def expand_rules(system: ir.System) -> List[ExpandedRule]:
-    """Every rule of `system` in evaluation order (see the module doc)."""
+def expand_rules(system: ir.System, disabled: bool = False) -> List[ExpandedRule]:
+    """Every rule of `system` in evaluation order (see the module doc); `disabled`:
+    with disabled blocks' rules and consequents on disabled outputs (an export's)."""
     blocks = {}
     for b in system.blocks:
         if b.name in blocks:
@@ -157,4 +180,4 @@ def expand_rules(system: ir.System) -> List[ExpandedRule]:
         if r.label in seen:
             raise _err(f"two rules are labelled '{r.label}'", r.rule.span)
         seen.add(r.label)
-    return expanded
+    return expanded if disabled else _drop_disabled(system, expanded)

@@ -30,7 +30,7 @@ from ..errors import Diagnostic, FzError
 from .ref_ops import AND_NORMS, DEFUZZIFIERS, OR_NORMS, TSK_DEFUZZIFIERS
 
 # a mamdani system's defuzzifiers: the integral ones, and Tsukamoto's
-MAMDANI_SYSTEM_DEFUZZIFIERS = tuple(DEFUZZIFIERS) + ("tsukamoto",)
+MAMDANI_SYSTEM_DEFUZZIFIERS = tuple(DEFUZZIFIERS) + ("tsukamoto", "tsukamoto_sum")
 
 DEFAULTS = {
     "and": "product",
@@ -38,6 +38,7 @@ DEFAULTS = {
     "implication": "min",
     "aggregation": "max",
     "classify": "winner",
+    "hedges": "membership",
 }
 
 
@@ -58,6 +59,7 @@ class Variable:
     terms: Dict[str, ir.Term]
     clip: bool
     derived: Optional[ir.Let] = None
+    enabled: bool = True  # `enabled: no`: every `x is ...` on it is 0 (its value is read still)
 
 
 @dataclass
@@ -75,6 +77,7 @@ class Output:
     aggregation: Optional[str] = None
     resolution: int = 200
     hold: bool = False  # `hold: yes`: where no rule fires (or NaN), the previous value
+    enabled: bool = True  # `enabled: no`: never computed, NaN (no default, no hold)
 
 
 def _setting(settings, key):
@@ -139,6 +142,8 @@ class Tables:
         self.implication = self._word("implication", AND_NORMS)
         self.aggregation = self._word("aggregation", OR_NORMS)
         self.classify = self._word("classify", ("winner", "weighted"))
+        # where a Mamdani conclusion's hedges apply: "membership" or "strength"
+        self.hedges = self._word("hedges", ("membership", "strength"))
         if kind == "tsk":
             self.defuzzify = self._word("defuzzify", TSK_DEFUZZIFIERS) or "weighted_average"
         elif kind == "mamdani":
@@ -185,7 +190,8 @@ class Tables:
         clip = _yes_no(clip_s, False)
         if clip and rng is None:
             raise err(f"'{name}' has no range to clip to", clip_s.span)
-        self.vars[name] = Variable(name, owner, rng, table, clip, let)
+        on = _yes_no(_setting(decl.settings, "enabled"), True)
+        self.vars[name] = Variable(name, owner, rng, table, clip, let, on)
 
     # ------------------------------------------------------------ outputs
     def _read_outputs(self):
@@ -215,21 +221,21 @@ class Tables:
                         raise err(f"'defuzzify' is one of {', '.join(sorted(allowed))}", s.span)
                     defuzzify = s.value
                 okind = output_kind(defuzzify)
+                # a Mamdani output's aggregation is the system's unless it says; a TSK
+                # or Tsukamoto output's only its own (None: each conclusion its share)
+                aggregation = self.aggregation if okind == "mamdani" else None
+                s = _setting(o.settings, "aggregation")
+                if s is not None:
+                    if not isinstance(s.value, str) or s.value not in OR_NORMS:
+                        raise err(f"'aggregation' is one of {', '.join(sorted(OR_NORMS))}",
+                                  s.span)
+                    aggregation = s.value
                 if okind == "mamdani":
-                    aggregation = self.aggregation
-                    s = _setting(o.settings, "aggregation")
-                    if s is not None:
-                        if not isinstance(s.value, str) or s.value not in OR_NORMS:
-                            raise err(f"'aggregation' is one of {', '.join(sorted(OR_NORMS))}",
-                                      s.span)
-                        aggregation = s.value
                     resolution = _resolution(_setting(o.settings, "resolution"), self.resolution)
             table = _term_table(o.name, o.terms)
             for t in table.values():
                 is_out = t.kind in terms.OUTPUT_ONLY
-                if okind == "tsk" and not is_out and t.kind != "formula":
-                    raise err(f"a TSK output's terms are constant(...) or linear(...), "
-                              f"not {t.kind}", t.span)
+                # a TSK output's membership term concludes its membership of the strength
                 if okind != "tsk" and is_out:
                     raise err(f"{t.kind}(...) is a TSK output term", t.span)
                 if okind == "tsukamoto" and t.kind not in terms.MONOTONIC:
@@ -252,16 +258,19 @@ class Tables:
             hold = _yes_no(hold_s, False)
             if hold and okind == "class":
                 raise err("'hold' is for numeric outputs", hold_s.span)
+            on = _yes_no(_setting(o.settings, "enabled"), True)
+            if not on:  # fuzzylite leaves a disabled output's value as it is: NaN
+                default, hold = math.nan, False
             self.outputs[o.name] = Output(o.name, okind, rng, table, tuple(o.classes), default,
                                           clip and rng is not None, o, defuzzify, aggregation,
-                                          resolution, hold)
+                                          resolution, hold, on)
 
 
 def output_kind(defuzzify: str) -> str:
     """A numeric output's kind from its defuzzifier: "tsk", "tsukamoto" or "mamdani"."""
     if defuzzify in TSK_DEFUZZIFIERS:
         return "tsk"
-    return "tsukamoto" if defuzzify == "tsukamoto" else "mamdani"
+    return "tsukamoto" if defuzzify in ("tsukamoto", "tsukamoto_sum") else "mamdani"
 
 
 def _resolution(s: Optional[ir.Setting], default: int) -> int:

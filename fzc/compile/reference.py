@@ -236,6 +236,12 @@ class Reference:
             return self._condition(e.inner, rule, b, stack)
         if isinstance(e, ir.Is):
             name = rule.resolve(e.var) if rule is not None else e.var
+            var = self.tables.vars.get(name)
+            if var is not None and not var.enabled:  # a disabled input: 0, hedges and all
+                return np.zeros(b.n)
+            out = self.tables.outputs.get(name) if var is None else None
+            if out is not None and not out.enabled:  # a disabled output: 0, as fuzzylite
+                return np.zeros(b.n)
             return apply_hedges(self._hedges(e), self._membership(name, e, b))
         if isinstance(e, ir.Not):
             return 1.0 - self._condition(e.operand, rule, b, stack)
@@ -330,36 +336,57 @@ class Reference:
             value = np.where(np.isnan(value), value, np.minimum(np.maximum(value, lo), hi))
         return np.where(empty, _default(o), value)
 
+    def _shares(self, o, W, off):
+        """(k, r, c, w, on) of each share of output o: each conclusion's, w its
+        strength (hedged) and on where its rule is activated; with the output's
+        own `aggregation:` the conclusions of one term (negated ones apart) are
+        one share, w the aggregation of their strengths in rule order (where
+        activated), on where any of them is, (k, r, c) the first's."""
+        shares, group = [], {}
+        for k, r, c in self._concluding(o.name):
+            w = self._strength(W, k, c)
+            on = np.ones(W.shape[0], dtype=bool) if off is None else ~off[:, k]
+            key = (c.term, o.name in r.negate) if isinstance(c, ir.IsTerm) else None
+            if o.aggregation is None or key is None or key not in group:
+                if key is not None:
+                    group[key] = len(shares)
+                shares.append([k, r, c, np.where(on, w, 0.0), on])
+                continue
+            sh = shares[group[key]]
+            both = OR_NORMS[o.aggregation](sh[3], w)
+            sh[3] = np.where(on, np.where(sh[4], both, w), sh[3])
+            sh[4] = sh[4] | on
+        return shares
+
     def _tsk(self, o, W, b):
         num = np.zeros(b.n)
         den = np.zeros(b.n)
-        for k, r, c in self._concluding(o.name):
-            z = self._tsk_value(o, r, c, b)
-            w = self._strength(W, k, c)
-            if b.off is not None:  # a rule its block does not activate takes no part
-                z, w = np.where(b.off[:, k], 0.0, z), np.where(b.off[:, k], 0.0, w)
+        for k, r, c, w, on in self._shares(o, W, b.off):
+            z = self._tsk_value(o, r, c, b, w)
+            # a rule its block does not activate takes no part
+            z, w = np.where(on, z, 0.0), np.where(on, w, 0.0)
             num = num + w * z
             den = den + w
         value = num / den if o.defuzzify == "weighted_average" else num
         return self._finish(o, value, den == 0.0)
 
     def _tsukamoto(self, o, W, off=None):
-        """sum(w z) / sum(w), z the point where the rule's (monotonic) term has
-        membership w; a rule of strength 0 takes no part."""
+        """sum(w z) / sum(w) (tsukamoto_sum: sum(w z)), z the point where the
+        rule's (monotonic) term has membership w; a rule of strength 0 takes no part."""
         num = np.zeros(W.shape[0])
         den = np.zeros(W.shape[0])
-        for k, r, c in self._concluding(o.name):
+        for k, r, c, w, on in self._shares(o, W, off):
             t = o.terms[c.term]
-            w = self._strength(W, k, c)
-            if off is not None:
-                w = np.where(off[:, k], 0.0, w)
+            w = np.where(on, w, 0.0)
             z = terms.tsukamoto(t.kind, w, t.args, _height(t))
             num = num + np.where(w == 0.0, 0.0, w * z)
             den = den + w
-        return self._finish(o, num / den, den == 0.0)
+        value = num / den if o.defuzzify == "tsukamoto" else num
+        return self._finish(o, value, den == 0.0)
 
-    def _tsk_value(self, o, r: ExpandedRule, c, b):
-        """A TSK consequent's value z (N,), negated when a mirror says so."""
+    def _tsk_value(self, o, r: ExpandedRule, c, b, w=None):
+        """A TSK consequent's value z (N,), negated when a mirror says so; a
+        membership term's is its membership of the share's strength w (fuzzylite)."""
         if isinstance(c, ir.Assign):
             z = np.zeros(b.n)
             for lt in c.terms:
@@ -372,10 +399,13 @@ class Reference:
                 z = z + float(lt.coef.value) * b.values[name]
         else:
             t = o.terms[c.term]
-            if t.kind == "formula":
-                z = self._formula(t, {**b.values, **b.outputs})
+            if t.kind == "formula":  # x: the share's strength
+                z = self._formula(t, {**b.values, **b.outputs,
+                                      **({} if w is None else {"x": w})})
             elif t.kind == "constant":
                 z = np.full(b.n, float(t.args[0].value))
+            elif t.kind not in terms.OUTPUT_ONLY:
+                z = _mu(t, w)
             else:
                 try:
                     z = terms.linear_value(t.args, b.xin)
@@ -385,6 +415,9 @@ class Reference:
 
     def _mamdani(self, o, W):
         lo, hi = o.range
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            # an infinite or one-point range: never defuzzified (fuzzylite's NaN), the default
+            return np.full(W.shape[0], _default(o))
         R = o.resolution
         # the grid lo + (i + 0.5) dx, dx = (hi - lo) / R computed first (as
         # fuzzylite does): the rounding decides ties on a plateau (mom, som, lom)
@@ -394,9 +427,13 @@ class Reference:
         for k, r, c in self._concluding(o.name):
             t = o.terms[c.term]
             mu = self._formula(t, {"x": y}, y) if t.kind == "formula" else _mu(t, y)
-            m = apply_hedges(c.hedges, mu)
+            w = W[:, k]
+            if self.tables.hedges == "strength":  # `hedges: strength`: on the rule's degree
+                w, m = apply_hedges(c.hedges, w), mu
+            else:
+                m = apply_hedges(c.hedges, mu)
             imp = AND_NORMS[r.norm("implication", self.tables.implication)]
-            part = imp(W[:, k][:, None], m[None, :])
+            part = imp(w[:, None], m[None, :])
             agg = part if agg is None else aggregation(agg, part)
         if agg is None:
             return np.full(W.shape[0], _default(o))

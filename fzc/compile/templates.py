@@ -182,7 +182,22 @@ def call(func: str, b: Body, args: Sequence[str]) -> str:
         return f"({b.c(1.0)} if {x} {_COMPARE[func]} {y} else {b.c(0.0)})"
     if func in ("floor", "ceil"):
         return f"np.{func}({args[0]})"
+    if func in _NUMPY:
+        return f"np.{_NUMPY[func]}({', '.join(args)})"
+    if func in _LOGICAL:
+        x = [b.name(a) for a in args]
+        test = _LOGICAL[func].format(*x, zero=b.c(0.0))
+        return f"({b.c(1.0)} if {test} else {b.c(0.0)})"
     return f"math.{func}({', '.join(args)})"
+
+
+# functions numba computes with numpy's ufuncs (the reference's own)
+_NUMPY = {"round": "rint", "fmod": "fmod", "mod": "remainder", "log1p": "log1p",
+          "acosh": "arccosh", "asinh": "arcsinh", "atanh": "arctanh"}
+# fuzzylite's logical operators: NaN is a number other than 0 (true)
+_LOGICAL = {"logical_and": "({0} != {zero} and {1} != {zero})",
+            "logical_or": "({0} != {zero} or {1} != {zero})",
+            "logical_not": "{0} == {zero}"}
 
 
 _COMPARE = {"lt": "<", "le": "<=", "gt": ">", "ge": ">=", "eq": "==", "neq": "!="}
@@ -282,17 +297,19 @@ def plain_membership(kind: str, b: Body, x: str, P: Sequence[str]) -> str:
         hi = b.tmp(f"max({s}, {e})")
         r = b.tmp(f"{c(0.5)} * ({hi} - {lo})")
         m = b.tmp(f"{lo} + {r}")
-        y = (f"(math.sqrt(max({c(0.0)}, {r} * {r} - {_sq(b, f'{x} - {m}')})) / {r} "
+        q = _sq(b, f"{x} - {m}")  # below: NaN stays NaN (an infinite end), as numpy's
+        y = (f"(math.sqrt({np_max(b, c(0.0), f'{r} * {r} - {q}')}) / {r} "
              f"if ({x} >= {lo} and {x} <= {hi}) else {c(0.0)})")
         return _nan_in(b, x, _at_centre(b, x, m, r, y))
     if kind == "arc":
         s, e = P
         r = b.tmp(f"{e} - {s}")
-        q = _sq(b, f"{x} - {e}")
-        y = (f"(math.sqrt(max({c(0.0)}, {r} * {r} - {q})) / abs({r}) if "
-             f"(({s} <= {x} and {x} <= {e}) if {s} < {e} else ({e} <= {x} and {x} <= {s})) else "
+        k = b.tmp(f"{s} + {r}")  # fuzzylite's centre: NaN for an infinite start
+        q = _sq(b, f"{x} - {k}")
+        y = (f"(math.sqrt({np_max(b, c(0.0), f'{r} * {r} - {q}')}) / abs({r}) if "
+             f"(({s} <= {x} and {x} <= {k}) if {s} < {e} else ({k} <= {x} and {x} <= {s})) else "
              f"({c(1.0)} if (({x} > {e}) if {s} < {e} else ({x} < {e})) else {c(0.0)}))")
-        return _nan_in(b, x, f"({c(0.0)} if {r} == {c(0.0)} else {y})")
+        return _nan_in(b, x, f"({c(0.0)} if {s} == {e} else {y})")
     if kind == "binary":
         s, d = P
         return _nan_in(b, x, f"({c(1.0)} if (({d} > {s} and {x} >= {s}) or ({d} < {s} and {x} <= {s})) "

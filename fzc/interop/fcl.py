@@ -447,6 +447,15 @@ def limits(eng: m.Engine) -> List[Dropped]:
                                f"no formulas)", origin_span(v)))
             v.terms.remove(t)
             gone.add((v.name, t.name))
+        if v.weighted_type != "TakagiSugeno":
+            continue
+        for t in [t for t in v.terms if t.kind not in ("Constant", "Linear")]:
+            # COGS is fuzzylite's Automatic: over such a term, Tsukamoto's inverse
+            out.append(Dropped(f"the membership term '{t.name}' of the TSK output "
+                               f"'{v.name}' (FCL's COGS takes singletons and Linear)",
+                               origin_span(v)))
+            v.terms.remove(t)
+            gone.add((v.name, t.name))
     if gone:  # a rule naming a dropped term would not read back: it goes too
         for b in eng.blocks:
             for r in list(b.rules):
@@ -495,10 +504,12 @@ def write_fcl(eng: m.Engine) -> str:
     out += ["END_VAR", ""]
     for v in eng.inputs:
         out += [f"FUZZIFY {v.name}", f"  RANGE := ({_n(v.lo)} .. {_n(v.hi)});"]
+        out += [] if v.enabled else ["  ENABLED : FALSE;"]  # fuzzylite's
         out += [f"  TERM {t.name} := {_term(t)};" for t in v.terms]
         out += ["END_FUZZIFY", ""]
     for v in eng.outputs:
         out += [f"DEFUZZIFY {v.name}", f"  RANGE := ({_n(v.lo)} .. {_n(v.hi)});"]
+        out += [] if v.enabled else ["  ENABLED : FALSE;"]
         out += [f"  TERM {t.name} := {_term(t)};" for t in v.terms]
         out.append(f"  METHOD : {inv_m.get(v.defuzzifier, 'NONE')};")
         if v.aggregation:
@@ -510,6 +521,7 @@ def write_fcl(eng: m.Engine) -> str:
     k = 0
     for b in eng.blocks:
         out.append(f"RULEBLOCK {b.name}".rstrip())
+        out += [] if b.enabled else ["  ENABLED : FALSE;"]
         for key, val, table in (("AND", b.conjunction, inv_t), ("OR", b.disjunction, inv_s),
                                 ("ACT", b.implication, inv_t)):
             if val:

@@ -360,11 +360,24 @@ def limits(eng: m.Engine) -> List[Dropped]:
     """What FIS cannot carry; each is removed from `eng` and returned."""
     out = variable_limits(eng, "a FIS file", "FIS", "lock") + unsupported_activation(eng, "FIS")
     span = origin_span
+    for b in [b for b in eng.blocks if not b.enabled]:  # its rules never fire: the same
+        out.append(Dropped(f"the disabled rule block '{b.name}' (FIS has one list of rules; "
+                           f"its rules, which never fire, are left out)", span(b), False))
+        eng.blocks.remove(b)
     first = eng.outputs[0] if eng.outputs else None
     for v in eng.outputs:
         if v.weighted_type == "Tsukamoto":
             out.append(Dropped(f"the Tsukamoto output '{v.name}' (FIS has Mamdani and "
                                f"Sugeno systems only)", span(v)))
+        elif v.weighted_type == "TakagiSugeno" and any(
+                t.kind not in ("Constant", "Linear", "Function") for t in v.terms):
+            out.append(Dropped(f"the membership terms of the TSK output '{v.name}' (a FIS "
+                               f"sugeno output's terms are constant or linear)", span(v)))
+        elif v.defuzzifier not in m.INTEGRAL and v.aggregation not in (None, "UnboundedSum"):
+            out.append(Dropped(f"the aggregation {v.aggregation} of the TSK output "
+                               f"'{v.name}' (a FIS sugeno system sums every rule's share)",
+                               span(v)))
+            v.aggregation = None
         elif (v.defuzzifier, v.aggregation) != (first.defuzzifier, first.aggregation):
             out.append(Dropped(f"the defuzzifier or aggregation of '{v.name}', other than "
                                f"'{first.name}''s (FIS has one of each per file)", span(v)))
@@ -438,6 +451,8 @@ def write_fis(eng: m.Engine) -> str:
             out += [f"[{head}{i}]", f"Name='{v.name}'", f"Range=[{_n(v.lo)} {_n(v.hi)}]",
                     f"NumMFs={len(v.terms)}"]
             out += [f"MF{k}='{t.name}':{_mf(t)}" for k, t in enumerate(v.terms, start=1)]
+            if not v.enabled:  # fuzzylite's
+                out.append("Enabled=0")
             if v.role == "output" and v.lock_range:
                 out.append("LockRange=1")
             if v.role == "output" and v.lock_previous:

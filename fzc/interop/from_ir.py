@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from typing import Dict, List, Optional, Set, Tuple
 
 from .. import ir
-from ..compile.ref_rules import ExpandedRule, expand_rules
+from ..compile.ref_rules import ExpandedRule, enabled, expand_rules
 from ..compile.ref_tables import Tables
 from ..errors import FzError
 from ..numbers import format_number
@@ -80,6 +80,7 @@ class Builder:
         self.inputs = list(system.input_names)
         self.derived = {l.name for l in self.t.derived}
         self.extra_terms: Dict[str, List[m.Term]] = {}
+        self.negated: Dict[Tuple[str, str], str] = {}  # (output, term) -> its negated copy
         self.norms: Dict[str, str] = {}  # the current rule's block's own norms
 
     def drop(self, what: str, node=None, changes_outputs: bool = True) -> None:
@@ -93,7 +94,7 @@ class Builder:
             d = decl_of[name]
             v = self.t.vars[name]
             mv = m.Variable(name, "input", v.range[0], v.range[1], description=d.doc,
-                            lock_range=v.clip, origin=d)
+                            lock_range=v.clip, origin=d, enabled=v.enabled)
             mv.terms = [self.term(t, v.range) for t in v.terms.values()]
             self._unit(d, name)
             self.eng.inputs.append(mv)
@@ -121,8 +122,9 @@ class Builder:
     def output(self, o: ir.Output) -> m.Variable:
         t = self.t.outputs[o.name]
         lo, hi = t.range if t.range is not None else (-math.inf, math.inf)  # a free TSK output
+        default, hold = (t.default, t.hold) if t.enabled else _declared(o)
         mv = m.Variable(o.name, "output", lo, hi, description=o.doc, lock_range=t.clip,
-                        default=t.default, lock_previous=t.hold, origin=o)
+                        default=default, lock_previous=hold, origin=o, enabled=t.enabled)
         self._unit(o, o.name)
         if t.clip and not math.isnan(t.default) and not lo <= t.default <= hi:
             self.drop(f"the default {t.default:g} of '{o.name}', outside its range while it "
@@ -132,11 +134,13 @@ class Builder:
             mv.defuzzifier = m.invert(m.INTEGRAL)[t.defuzzify]
             mv.resolution = t.resolution
         elif t.kind == "tsukamoto":
-            mv.defuzzifier = "WeightedAverage"
+            mv.defuzzifier = "WeightedSum" if t.defuzzify == "tsukamoto_sum" else "WeightedAverage"
             mv.weighted_type = "Tsukamoto"
         else:
             mv.defuzzifier = m.invert(m.WEIGHTED)[t.defuzzify]
             mv.weighted_type = "TakagiSugeno"
+        if t.kind != "mamdani" and t.aggregation is not None:  # joins a term's activations
+            mv.aggregation = FL_SNORM[t.aggregation]
         mv.terms = [self.term(x, t.range) for x in t.terms.values()]
         return mv
 
@@ -148,6 +152,12 @@ class Builder:
                 msg = (f"the formula term '{t.name}' reads the derived input '{bad[0]}', "
                        f"which an engine cannot carry")
                 raise self.smap.error(msg, t.span) if self.smap is not None else FzError(msg)
+            e, sign = ir.strip_parens(t.formula), 1.0
+            while isinstance(e, ir.Neg):
+                e, sign = ir.strip_parens(e.operand), -sign
+            if isinstance(e, ir.Lit):  # a number: fuzzylite's Constant (its value at every x;
+                # pyfuzzylite's Function of no x gives one number, not one per point)
+                return m.Term(t.name, "Constant", [sign * float(e.value.value)])
             return m.Term(t.name, "Function", [], formula=write_formula(t.formula))
         args = [float(a.value) for a in t.args]
         h = 1.0 if t.height is None else float(t.height.value)
@@ -163,7 +173,7 @@ class Builder:
         mamdani = self.kind == "mamdani"
         current = None
         written = 0
-        for r in expand_rules(self.system):
+        for r in expand_rules(self.system, disabled=True):
             if r.block is None or r.block not in {m_.name for m_ in self.system.blocks
                                                   if isinstance(m_, ir.Mirror)}:
                 written += 1
@@ -187,6 +197,7 @@ class Builder:
                                       origin=self._block_node(r.block))
                 if r.activation is not None:  # the block's (a mirror: its source's)
                     current.activation, current.activation_params = fl_activation(r.activation)
+                current.enabled = enabled(getattr(self._block_node(r.block), "settings", ()))
                 self.eng.blocks.append(current)
             base = r.label if r.label[:1].isalpha() else f"r{r.label}"
             for k, props in enumerate(groups):
@@ -211,6 +222,14 @@ class Builder:
             inner = self.node(e.inner, r, negated)
             return inner if isinstance(inner, (m.Prop, m.Group, m.Not)) else m.Group(inner)
         if isinstance(e, ir.Is):
+            v = r.resolve(e.var)
+            off = self.t.vars.get(v) or self.t.outputs.get(v)
+            if negated % 2 and off is not None and not off.enabled:
+                # `not x is T` on a disabled variable is 1 in .fz; fuzzylite's
+                # `x is not T` is 0 (it hedges nothing there)
+                self.drop(f"rule {r.label}: 'not' over a condition on the disabled "
+                          f"variable '{v}' (1 in .fz, 0 in fuzzylite)", r.rule)
+                raise _Skip()
             return m.Prop(self._var(e.var, r, e), ("not",) * negated + tuple(e.hedges), e.term)
         if isinstance(e, ir.Var):  # a named condition, inline (global scope)
             let = self.t.conditions[e.name]
@@ -252,7 +271,8 @@ class Builder:
     def consequents(self, r: ExpandedRule) -> List[List[m.Prop]]:
         """The conclusions, in groups that each make one engine rule. fuzzylite
         hedges the rule's degree in place, conclusion after conclusion, which is
-        what a TSK or Tsukamoto conclusion's hedges mean in .fz when each one's
+        what a TSK or Tsukamoto conclusion's hedges mean in .fz (and a Mamdani
+        one's under `hedges: strength`) when each one's
         hedges end with those before it; where they do not, the conclusions go
         to rules of their own (same condition and weight)."""
         groups: List[List[m.Prop]] = []
@@ -265,7 +285,7 @@ class Builder:
                 term = self._assign(c, r, neg)
             else:
                 want = tuple(c.hedges)
-                if want and o.kind == "mamdani":
+                if want and o.kind == "mamdani" and self.t.hedges != "strength":
                     self.drop(f"rule {r.label}: the hedge '{' '.join(want)}' in its "
                               f"conclusion (FuzzyLite applies a conclusion's hedge to the "
                               f"rule's degree, not to the term)", r.rule)
@@ -293,10 +313,15 @@ class Builder:
         return name
 
     def _negated(self, output: str, t: ir.Term) -> str:
+        """The name of t's negated copy (one per term: fuzzylite joins the
+        activations of one term as `.fz` joins a term's negated conclusions)."""
+        if (output, t.name) in self.negated:
+            return self.negated[(output, t.name)]
         mt = self.term(t, None)
         mt.params = [0.0 - x for x in mt.params]
         mt.name = self._fresh(output, f"{t.name}_neg")
         self.extra_terms.setdefault(output, []).append(mt)
+        self.negated[(output, t.name)] = mt.name
         return mt.name
 
     def _assign(self, c: ir.Assign, r: ExpandedRule, neg: bool) -> str:
@@ -363,6 +388,14 @@ def blank_unused_operators(eng: m.Engine) -> None:
         b.disjunction = b.disjunction if "or" in used else None
 
 
+def _declared(o: ir.Output) -> Tuple[float, bool]:
+    """A disabled output's `default:` and `hold:` as written (the tables' are NaN and
+    no: it is never computed), for an engine to carry them."""
+    d = next((st.value for st in o.settings if st.key == "default"), None)
+    hold = any(st.key == "hold" and st.value == "yes" for st in o.settings)
+    return (float(d.value) if isinstance(d, ir.Num) else math.nan), hold
+
+
 def system_to_engine(system: ir.System, fmt: str = "fll",
                      smap=None) -> Tuple[m.Engine, List[Dropped]]:
     """The engine for `fmt` ("fll", "fis", "fcl"), and what it cannot carry."""
@@ -389,10 +422,17 @@ def variable_limits(eng: m.Engine, a_file: str, fmt: str, lock: str) -> List[Dro
             out.append(Dropped(f"'clip: yes' of input '{v.name}' ({fmt} inputs have no "
                                f"{lock})", origin_span(v)))
             v.lock_range = False
-    for v in eng.outputs:
+    for v in eng.inputs:
         if not (math.isfinite(v.lo) and math.isfinite(v.hi)):
+            out.append(Dropped(f"the range [{format_number(v.lo)}, {format_number(v.hi)}] of "
+                               f"input '{v.name}' ({fmt} ranges are finite)", origin_span(v)))
+    for v in eng.outputs:
+        if v.lo == -math.inf and v.hi == math.inf:
             out.append(Dropped(f"output '{v.name}' has no range ({fmt} ranges are finite)",
                                origin_span(v)))
+        elif not (math.isfinite(v.lo) and math.isfinite(v.hi)):
+            out.append(Dropped(f"the range [{format_number(v.lo)}, {format_number(v.hi)}] of "
+                               f"output '{v.name}' ({fmt} ranges are finite)", origin_span(v)))
         if v.resolution not in (None, m.DEFAULT_RESOLUTION):
             out.append(Dropped(f"resolution {v.resolution} ({a_file} is read with "
                                f"{m.DEFAULT_RESOLUTION})", origin_span(v)))

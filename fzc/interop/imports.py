@@ -103,6 +103,8 @@ def engine_to_system(eng: m.Engine, smap: SourceMap):
             decls.append(d)
     rc = RuleConverter(p, eng, set(seen) | {name}, kinds, norms)
     rules = rc.blocks()
+    if rc.strength_hedges:  # fuzzylite hedges a conclusion's degree, not its term
+        settings = list(settings) + [ir.Setting("hedges", "strength")]
     or_word = next((s.value for s in settings if s.key == "or"), "max")
     if rc.needs_or and not uses.blocks_using["disjunction"]:
         # no rule uses `or`: the system's `or` is free to be the aggregation

@@ -20,14 +20,17 @@ Decisions (each keeps fuzzylite's results):
 - `Binary`'s direction only says which side of `start` is 1, so an infinite
   direction is written `start + 1` (or `start - 1`): `.fz` terms take finite
   numbers.
-- A TSK output's aggregation only groups repeated activations of one term
-  (fuzzylite 8); with `none`/`UnboundedSum` that is the sum `.fz` computes,
-  and any aggregation is the same when no term is concluded twice.
+- A TSK or Tsukamoto output's aggregation only groups repeated activations
+  of one term (fuzzylite 8): the output's own `aggregation:` where a term is
+  concluded twice; for a TSK output `none`/`UnboundedSum` is the per-rule sum
+  `.fz` computes without one (a Tsukamoto point of the sum is not).
+- Tsukamoto with WeightedSum is `defuzzify: tsukamoto_sum`.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Dict, List, Optional, Tuple
 
 from .. import ir
@@ -110,16 +113,9 @@ def output_kind(p: Problems, o: m.Variable) -> Optional[str]:
         for t in bad:
             p.error(f"term '{t.name}': a {t.kind} term on a Tsukamoto output (its terms "
                     f"must be monotonic: {', '.join(sorted(MONOTONIC))})", t.pos)
-        if d != "WeightedAverage":
-            p.missing(f"output '{o.name}': Tsukamoto inference with {d} (.fz's tsukamoto "
-                      f"is the weighted average)", o.at("defuzzifier"))
-            return None
-        return None if bad else "tsukamoto"
-    for t in o.terms:
-        if t.kind not in ("Constant", "Linear", "Function"):
-            if True:
-                p.missing(f"term '{t.name}': a {t.kind} term on a TakagiSugeno output "
-                          f"(its membership of the activation degree)", t.pos)
+        return None if bad else "tsukamoto"  # WeightedSum: `defuzzify: tsukamoto_sum`
+    # other kinds on a TakagiSugeno output conclude their membership of the
+    # activation degree (fuzzylite's z = T(w)): `.fz`'s too
     return "tsk"
 
 
@@ -147,7 +143,10 @@ def _activation(p: Problems, b: m.RuleBlock) -> Optional[ir.Setting]:
         return None
     pos = b.at("activation")
     if b.activation is None:
-        p.missing("rule block activation 'none' (its rules would not be activated)", pos)
+        # fuzzylite (C++) activates such a block with General, as it does one that
+        # says no activation; pyfuzzylite stops ("expected an activation method")
+        p.warn("activation 'none' is read as General, as fuzzylite does (pyfuzzylite "
+               "cannot process a rule block without an activation)", pos)
         return None
     name = b.activation.lower()
     parts = (b.activation_params or "").split()
@@ -240,7 +239,7 @@ def system_settings(p: Problems, eng: m.Engine, kind: str, uses,
     concluded = [o for o in mam if o.name in uses.concluded and o.aggregation is not None]
     agg = _first(o.aggregation for o in concluded) or _first(o.aggregation for o in mam)
     tsuka = [o for o in eng.outputs if kinds.get(o.name) == "tsukamoto"]
-    d = m.INTEGRAL.get(mam[0].defuzzifier) if mam else ("tsukamoto" if tsuka else None)
+    d = m.INTEGRAL.get(mam[0].defuzzifier) if mam else (_tsukamoto(tsuka[0]) if tsuka else None)
     res = (mam[0].resolution or m.DEFAULT_RESOLUTION) if mam else m.DEFAULT_RESOLUTION
     tsk = [o for o in eng.outputs if kinds.get(o.name) == "tsk"]
     if kind == "tsk":
@@ -261,19 +260,34 @@ def system_settings(p: Problems, eng: m.Engine, kind: str, uses,
                 mine.append(_setting("aggregation", m.SNORMS[o.aggregation]))
             if (o.resolution or m.DEFAULT_RESOLUTION) != res:
                 mine.append(ir.Setting("resolution", num(int(o.resolution))))
-        elif k == "tsukamoto" and d != "tsukamoto":
-            mine.append(_setting("defuzzify", "tsukamoto"))
+        elif k == "tsukamoto" and d != _tsukamoto(o):
+            mine.append(_setting("defuzzify", _tsukamoto(o)))
         elif k == "tsk" and m.WEIGHTED.get(o.defuzzifier) != d:
             mine.append(_setting("defuzzify", m.WEIGHTED[o.defuzzifier]))
-        if k in ("tsk", "tsukamoto"):
-            agg_o = o.aggregation
-            if agg_o not in (None, "UnboundedSum") and o.name in uses.repeated:
-                term, pos = uses.repeated[o.name]
-                p.missing(f"output '{o.name}' aggregates repeated activations of term "
-                          f"'{term}' with {agg_o} (fzc sums every rule's share in a "
-                          f"{'TSK' if k == 'tsk' else 'Tsukamoto'} output)", pos)
+        # fuzzylite 8 joins the activations of one term with the aggregation (none:
+        # their sum), `aggregation:` in .fz; for a TSK output the sum is each its share
+        agg_o = o.aggregation or "UnboundedSum"
+        weighs = any(t.kind not in ("Constant", "Linear", "Function") or _reads_x(t)
+                     for t in o.terms)
+        if k in ("tsk", "tsukamoto") and o.name in uses.repeated and \
+                (agg_o != "UnboundedSum" or k == "tsukamoto" or weighs):  # z(w): one w
+            mine.append(_setting("aggregation", m.SNORMS[agg_o]))
         own[o.name] = mine
     return out
+
+
+def _reads_x(t: m.Term) -> bool:
+    """A Function term that reads x (on a TSK output: the activation degree)."""
+    from .formula import FormulaError, names_in, parse_formula
+    try:
+        return t.kind == "Function" and "x" in names_in(parse_formula(t.formula or ""))
+    except FormulaError:
+        return False
+
+
+def _tsukamoto(o: m.Variable) -> str:
+    """A Tsukamoto output's defuzzifier: the weighted average or sum of the points."""
+    return "tsukamoto_sum" if o.defuzzifier == "WeightedSum" else "tsukamoto"
 
 
 def _block_name(b: m.RuleBlock) -> str:
@@ -284,18 +298,12 @@ def _block_name(b: m.RuleBlock) -> str:
 
 
 def _range(p: Problems, v: m.Variable) -> Optional[ir.Range]:
+    """The range as it is: infinite ends are `.fz`'s too (`[0, inf]`), and an output's
+    may be one point (a Mamdani output's defuzzifier then gives NaN: its default)."""
     pos = v.at("range")
-    if not (math.isfinite(v.lo) and math.isfinite(v.hi)):
-        p.missing(f"'{v.name}' has the range [{v.lo}, {v.hi}]: an infinite range", pos)
-        return None
-    if not v.lo < v.hi:
-        if v.role == "output" and not v.lock_range and v.lo == v.hi:
-            p.missing(f"output '{v.name}' has the empty range [{v.lo}, {v.hi}] (fuzzylite "
-                      f"ignores the range of an output that does not lock it; .fz leaves "
-                      f"out the range of such a TSK output, but a Mamdani or Tsukamoto "
-                      f"output needs lo < hi)", pos)
-        else:
-            p.error(f"'{v.name}' has an empty or inverted range [{v.lo}, {v.hi}]", pos)
+    point = v.role == "output" and v.lo == v.hi and math.isfinite(v.lo)
+    if math.isnan(v.lo) or math.isnan(v.hi) or not (v.lo < v.hi or point):
+        p.error(f"'{v.name}' has an empty or inverted range [{v.lo}, {v.hi}]", pos)
         return None
     return ir.Range(num(v.lo), num(v.hi))
 
@@ -316,10 +324,11 @@ def _function_term(p: Problems, t: m.Term, where: str, names) -> Optional[ir.Ter
         return None
     inputs, earlier, owner = (tuple(names) + (None,))[:3]
     for n in names_in(e):
-        if n == "x" and where != "tsk":
-            if owner != "x" and ("x" in inputs or "x" in earlier):
-                p.missing(f"term '{t.name}': a Function formula whose 'x' (the value of "
-                          f"'{owner}') has the name of the variable 'x' too", t.pos)
+        if n == "x":  # the value of the term's variable; on a TSK output the degree
+            if (where == "tsk" or owner != "x") and ("x" in inputs or "x" in earlier):
+                what = "the activation degree" if where == "tsk" else f"the value of '{owner}'"
+                p.missing(f"term '{t.name}': a Function formula whose 'x' ({what}) has the "
+                          f"name of the variable 'x' too", t.pos)
                 return None
             continue
         ok = n in inputs if where == "input" else (n in inputs or n in earlier) \
@@ -334,8 +343,59 @@ def _function_term(p: Problems, t: m.Term, where: str, names) -> Optional[ir.Ter
     return ir.Term(t.name, "formula", (), formula=e)
 
 
+def _constant_membership(p: Problems, t: m.Term, where: str, n_inputs: int,
+                         names, nan_default: bool = False) -> Optional[ir.Term]:
+    """A Constant or Linear term as a membership function: fuzzylite's value, which does
+    not depend on x: `0.5*rectangle(-inf, inf)` (a negative value: `formula(-0.5)`), on
+    an input `formula(c1*a + c2*b + k)` (fuzzylite's sum, in its order)."""
+    whose = {"input": "an input", "tsk": "a TSK output"}.get(where, "a Mamdani output")
+    params = list(t.params)
+    if any(math.isnan(x) for x in params):
+        p.error(f"term '{t.name}' has a nan parameter", t.pos)
+        return None
+    if where != "input" and not nan_default and not all(math.isfinite(x) for x in params):
+        p.missing(f"term '{t.name}': an infinite parameter in a {t.kind} term of an output "
+                  f"whose default is a number (where it makes the output NaN, 0 * inf or "
+                  f"an implied -inf, fuzzylite's output is its default, .fz's NaN) or whose "
+                  f"defuzzifier is not Centroid or MeanOfMaximum", t.pos)
+        return None
+    if where == "input" and not all(math.isfinite(x) for x in params):
+        # fuzzylite's arithmetic (IEEE), as a formula's: inf, and inf * 0 = nan
+        p.warn(f"term '{t.name}': an infinite parameter: " + (
+            "where the membership is not a number or infinite, .fz's rules propagate it, "
+            "fuzzylite's take the degree as 0 (an infinite one as 1)"), t.pos)
+    if t.kind == "Constant":
+        v = params[0]
+        if 0 <= v < math.inf:  # v times 1 everywhere: a term fuzzylite reads back as it is
+            one = ir.Term(t.name, "rectangle", (num(-math.inf), num(math.inf)))
+            return one if v == 1 else replace(one, height=num(v))
+        return ir.Term(t.name, "formula", (), formula=ir.Lit(num(v)))
+    inputs, owner = tuple(names)[0], (tuple(names) + (None, None))[2]
+    if where == "mamdani":
+        p.missing(f"term '{t.name}': a Linear term as a membership function of {whose} (it "
+                  f"reads the inputs; a Mamdani output's formula reads x alone)", t.pos)
+        return None
+    if len(params) not in (n_inputs, n_inputs + 1):
+        p.error(f"Linear term '{t.name}' has {len(params)} coefficients; the engine has "
+                f"{n_inputs} inputs, so it takes {n_inputs} or {n_inputs + 1} "
+                f"(the constant last)", t.pos)
+        return None
+    if "x" in inputs and (owner != "x" or where == "tsk"):
+        p.missing(f"term '{t.name}': a Linear term of {whose} '{owner}' reading the input "
+                  f"'x' (a formula's x is the value of '{owner}')", t.pos)
+        return None
+    e: Optional[ir.Expr] = None
+    for c, name in zip(params, inputs):
+        part = ir.BinOp("*", ir.Lit(num(c)), ir.Var(name))
+        e = part if e is None else ir.BinOp("+", e, part)
+    if len(params) > n_inputs:
+        k = ir.Lit(num(params[-1]))
+        e = k if e is None else ir.BinOp("+", e, k)
+    return ir.Term(t.name, "formula", (), formula=e if e is not None else ir.Lit(num(0.0)))
+
+
 def convert_term(p: Problems, t: m.Term, where: str, n_inputs: int,
-                 names=((), ())) -> Optional[ir.Term]:
+                 names=((), ()), nan_default: bool = False) -> Optional[ir.Term]:
     """One term; where: "input", "mamdani" or "tsk" (the owner's role); names:
     (the input names, the TSK outputs declared before) for Function formulas."""
     if not check_name(p, t.name, t.pos, "term"):
@@ -358,13 +418,13 @@ def convert_term(p: Problems, t: m.Term, where: str, n_inputs: int,
     output_only = t.kind in ("Constant", "Linear")
     if where == "tsukamoto" and t.kind not in MONOTONIC:
         return None  # reported by output_kind
-    if where == "tsk" and not output_only:
-        return None  # reported by output_kind
     if where != "tsk" and output_only:
-        whose = "an input" if where == "input" else "a Mamdani output"
-        p.missing(f"term '{t.name}': a {t.kind} term as a membership function of {whose}",
-                  t.pos)
-        return None
+        return _constant_membership(p, t, where, n_inputs, names, nan_default)
+    if where == "tsk" and output_only and nan_default and \
+            not all(math.isfinite(x) for x in t.params):
+        # fuzzylite's z, IEEE arithmetic: a formula's; where a rule of strength 0
+        # gives 0 * inf (NaN), fuzzylite's output is its default, NaN: .fz's too
+        return _constant_membership(p, t, where, n_inputs, names, nan_default)
     params = list(t.params)
     if any(math.isnan(x) for x in params):
         p.error(f"term '{t.name}' has a nan parameter", t.pos)
@@ -384,11 +444,20 @@ def convert_term(p: Problems, t: m.Term, where: str, n_inputs: int,
         return None
     if not all(math.isfinite(x) or terms_mod.infinite_ok(fz, i, x)
                for i, x in enumerate(params)):
-        p.missing(f"term '{t.name}': an infinite parameter in a {t.kind} term (.fz allows "
-                  f"open shoulders only: -inf left or inf right of a Triangle or Trapezoid, "
-                  f"either end of a Rectangle)", t.pos)
+        p.missing(f"term '{t.name}': an infinite parameter in a {t.kind} term (.fz's "
+                  f"TSK output terms take finite numbers)", t.pos)
         return None
+    if any(math.isinf(x) and not _shoulder(fz, i, x) for i, x in enumerate(params)):
+        p.warn(f"term '{t.name}': an infinite parameter: where the membership is not a "
+               f"number (inf - inf, 0*inf, inf/inf), .fz's rules propagate NaN, fuzzylite's "
+               f"take the degree as 0 (an infinite one as 1)", t.pos)
     return ir.Term(t.name, fz, tuple(num(x) for x in params), height=height)
+
+
+def _shoulder(kind: str, i: int, x: float) -> bool:
+    """An open shoulder (trapezoid(-inf, -inf, 2, 4)): 1 on that side, never NaN."""
+    sign = terms_mod.INFINITE.get(kind, {}).get(i)
+    return sign is not None and (sign == 0 or (x > 0) == (sign > 0))
 
 
 def _terms(p: Problems, v: m.Variable, where: str, n_inputs: int,
@@ -403,10 +472,21 @@ def _terms(p: Problems, v: m.Variable, where: str, n_inputs: int,
                    f"{v.terms[last[t.name]].pos.line}; fuzzylite uses the last definition, so "
                    f"this one is left out", t.pos)
             continue
-        c = convert_term(p, t, where, n_inputs, tuple(names)[:2] + (v.name,))
+        c = convert_term(p, t, where, n_inputs, tuple(names)[:2] + (v.name,),
+                         nan_default=_infinite_ok(v, where))
         if c is not None:
             out.append(c)
     return tuple(out)
+
+
+def _infinite_ok(v: m.Variable, where: str) -> bool:
+    """Whether an infinite Constant or Linear value of output v gives fuzzylite's
+    outputs: where the default is NaN (where 0 * inf or inf - inf makes the value NaN,
+    fuzzylite's is then the default) and, on a Mamdani output, with a defuzzifier
+    whose arithmetic over infinite memberships is `.fz`'s (fuzzylite's Bisector
+    and Smallest/LargestOfMaximum search an infinite set otherwise)."""
+    return math.isnan(v.default) and (where == "tsk" or v.defuzzifier in
+                                      ("Centroid", "MeanOfMaximum"))
 
 
 def _yes(b: bool) -> str:
@@ -415,20 +495,17 @@ def _yes(b: bool) -> str:
 
 def convert_input(p: Problems, v: m.Variable, n_inputs: int,
                   names=((), ())) -> Optional[ir.Input]:
-    if not v.enabled:
-        p.missing(f"input '{v.name}' is disabled (enabled: false)", v.at("enabled"))
     rng = _range(p, v)
     terms = _terms(p, v, "input", n_inputs, names)
     if rng is None:
         return None
+    off = () if v.enabled else (_setting("enabled", "no"),)  # its conditions are 0
     return ir.Input((v.name,), range=rng, doc=v.description,
-                    settings=(_setting("clip", _yes(v.lock_range)),), terms=terms)
+                    settings=(_setting("clip", _yes(v.lock_range)),) + off, terms=terms)
 
 
 def convert_output(p: Problems, v: m.Variable, kind: str, n_inputs: int,
                    own: Tuple[ir.Setting, ...] = (), names=((), ())) -> Optional[ir.Output]:
-    if not v.enabled:
-        p.missing(f"output '{v.name}' is disabled (enabled: false)", v.at("enabled"))
     # fuzzylite ignores the range of an output that does not lock it; a TSK
     # output's range matters for nothing else, so an empty or infinite one is left out
     free = kind == "tsk" and not v.lock_range and (
@@ -442,5 +519,6 @@ def convert_output(p: Problems, v: m.Variable, kind: str, n_inputs: int,
         default = min(max(default, v.lo), v.hi)
     settings = tuple(own) + (ir.Setting("default", num(default)),) + (
         () if free else (_setting("clip", _yes(v.lock_range)),)) + (
-        (_setting("hold", "yes"),) if v.lock_previous else ())
+        (_setting("hold", "yes"),) if v.lock_previous else ()) + (
+        () if v.enabled else (_setting("enabled", "no"),))  # never computed: NaN
     return ir.Output(v.name, range=rng, doc=v.description, settings=settings, terms=terms)

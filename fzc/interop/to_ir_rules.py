@@ -66,6 +66,18 @@ class Uses:
             self._walk(b, n.operand)
 
 
+def _hedged(cond: ir.Expr, hedges: Tuple[str, ...]) -> Optional[ir.Expr]:
+    """The degree `hedges` of a rule's condition, as a condition: the condition
+    itself, or with the hedges in front of its one proposition's (None: it is
+    not one proposition, so a named condition cannot hedge it)."""
+    if not hedges:
+        return cond
+    e = ir.strip_parens(cond)
+    if isinstance(e, ir.Is):
+        return ir.Is(e.var, e.term, tuple(hedges) + tuple(e.hedges))
+    return None
+
+
 class RuleConverter:
     """Rules of an engine as `.fz` (see the module doc)."""
 
@@ -84,9 +96,12 @@ class RuleConverter:
         self.let_for: Dict[Tuple[str, str, int], str] = {}
         self.contrib: Dict[Tuple[str, str], List[Tuple[ir.Expr, Optional[float], Pos]]] = {}
         self.own_norms: Dict[Tuple[str, str], str] = {}  # (output, term) -> a block's own and/or
+        # (output, term) -> the own and/or/activation of each block that concludes it
+        self.norm_sets: Dict[Tuple[str, str], Set[tuple]] = {}
         self.needs_or: List[Tuple[str, Pos]] = []  # (aggregation word, where) of chained lets
         self.position = 0
         self.plan: Dict[int, str] = {}
+        self.strength_hedges = False  # a Mamdani conclusion is hedged (`hedges: strength`)
 
     # ------------------------------------------------------------ conditions
     def condition(self, n: m.Node) -> Optional[ir.Expr]:
@@ -132,6 +147,11 @@ class RuleConverter:
 
     def _chained(self, n: m.Prop) -> Optional[ir.Expr]:
         o = self.outputs[n.var]
+        if not o.enabled and (n.term is None and o.terms or
+                              n.term in {t.name for t in o.terms}):
+            # fuzzylite: a proposition on a disabled variable is 0, whatever its
+            # hedges (`not` too); in .fz too (`x is any` names a term, as for inputs)
+            return ir.Is(n.var, n.term or o.terms[0].name, tuple(n.hedges))
         if n.term is None or n.term not in {t.name for t in o.terms}:
             if n.term is None:
                 self.p.missing(f"'{n.var} is any' (a condition on no term)", n.pos)
@@ -148,22 +168,57 @@ class RuleConverter:
             self.p.missing(f"a condition on output '{n.var}' is '{n.term}' before any rule "
                            f"concludes it (its degree is 0 here)", n.pos)
             return None
-        for _, w, pos in got:
+        for e, w, pos in got:
+            if e is None:
+                self.p.missing(f"a condition on output '{n.var}' is '{n.term}', concluded "
+                               f"with hedges by a rule whose condition is not one proposition "
+                               f"(a named condition hedges only 'x is T')", n.pos)
+                return None
             if w is not None and w != 1.0:
                 self.p.missing(f"a condition on output '{n.var}' is '{n.term}', concluded by "
                                f"a rule of weight {w} (a named condition has no weight)", n.pos)
                 return None
         if (n.var, n.term) in self.own_norms:
+            here = self._own_key()
+            if self.norm_sets[(n.var, n.term)] == {here} and \
+                    all(k != "activation" for k, _, _ in here):
+                # its rules' conditions, inline: read with this block's norms, their own
+                e = self._inline(o, [e for e, _, _ in got], dict((k, v) for k, v, _ in here), n)
+                if e is not None:
+                    return ir.Not(e) if hedges else e
             self.p.missing(f"a condition on output '{n.var}' is '{n.term}', concluded in rule "
                            f"block {self.own_norms[(n.var, n.term)]} whose conjunction or "
                            f"disjunction is not the system's, or whose activation is not "
-                           f"General (a named condition is the system's condition)", n.pos)
+                           f"General (a named condition is read with the system's norms, a "
+                           f"condition written inline with its rule's block's; an activated "
+                           f"degree depends on the block's other rules)", n.pos)
             return None
         if len(got) > 1:
             self.needs_or.append((m.SNORMS[o.aggregation or "UnboundedSum"], n.pos))
         name = self._let(n.var, n.term, [e for e, _, _ in got])
         ref: ir.Expr = ir.Var(name)
         return ir.Not(ref) if hedges else ref
+
+    def _inline(self, o: m.Variable, parts: List[ir.Expr], own: Dict[str, str],
+                n: m.Prop) -> Optional[ir.Expr]:
+        """The contributing conditions written inline (in parentheses), several
+        joined by `or`, which must then be the output's aggregation: the block's
+        own `or`, else the system's (checked with the named conditions')."""
+        wrapped = [e if isinstance(e, (ir.Is, ir.Var, ir.Paren, ir.Not)) else ir.Paren(e)
+                   for e in parts]
+        if len(parts) == 1:
+            return wrapped[0]
+        word = m.SNORMS[o.aggregation or "UnboundedSum"]
+        if "or" not in own:
+            self.needs_or.append((word, n.pos))
+        elif own["or"] != word:
+            return None
+        return ir.Paren(ir.Or(tuple(wrapped)))
+
+    def _own_key(self) -> tuple:
+        """The current block's own and/or/activation, comparable."""
+        return tuple((st.key, str(st.value), st.args) for st in self.norms.get(id(self.block), ())
+                     if st.key in ("and", "or", "activation"))
 
     def _let(self, out: str, term: str, parts: List[ir.Expr]) -> str:
         key = (out, term, len(parts))
@@ -201,16 +256,10 @@ class RuleConverter:
                 self.p.error(f"output '{c.var}' has no term '{c.term}'", c.term_pos)
                 ok = False
                 continue
-            carried = tuple(c.hedges) + carried
+            if o.enabled:  # fuzzylite hedges no degree for a disabled output
+                carried = tuple(c.hedges) + carried
             if carried and self.kinds.get(c.var) not in ("tsk", "tsukamoto"):
-                what = (f"the hedge '{' '.join(c.hedges)}' in a conclusion" if c.hedges else
-                        f"a conclusion after a hedged one (fuzzylite hedges the rule's degree "
-                        f"for '{c.var}' too)")
-                self.p.missing(f"{what} on the Mamdani output '{c.var}' (fuzzylite applies "
-                               f"it to the rule's activation degree, .fz to the term's "
-                               f"membership)", c.pos)
-                ok = False
-                continue
+                self.strength_hedges = True  # the system says `hedges: strength`
             cons.append(ir.IsTerm(c.var, c.term, carried))
         if r.weight is not None and r.weight != r.weight:
             self.p.error("the rule weight is nan", r.weight_pos)
@@ -219,10 +268,15 @@ class RuleConverter:
             return None
         own = [st.key for st in self.norms.get(id(self.block), ())
                if st.key in ("and", "or", "activation")]
-        for c in r.consequents:
-            self.contrib.setdefault((c.var, c.term), []).append((cond, r.weight, r.pos))
+        for c, got in zip(r.consequents, cons):
+            if not (self.block is None or self.block.enabled) or \
+                    not self.outputs[c.var].enabled:
+                continue  # concludes nothing: a disabled block or output
+            self.contrib.setdefault((c.var, c.term), []).append(
+                (_hedged(cond, got.hedges), r.weight, r.pos))
             if own:
                 self.own_norms.setdefault((c.var, c.term), f"'{self.block.name}'")
+            self.norm_sets.setdefault((c.var, c.term), set()).add(self._own_key())
         weight = None if r.weight is None or r.weight == 1.0 else num(r.weight)
         return ir.Rule(self._label(r), cond, tuple(cons), weight)
 
@@ -249,14 +303,11 @@ class RuleConverter:
         """Rules as body items: one unnamed block's rules stand alone; else blocks."""
         eng = self.eng
         items: List[ir.Item] = []
-        alone = len(eng.blocks) == 1 and not eng.blocks[0].name and \
-            not self.norms.get(id(eng.blocks[0]))  # an activation needs its block
+        alone = len(eng.blocks) == 1 and not eng.blocks[0].name and eng.blocks[0].enabled \
+            and not self.norms.get(id(eng.blocks[0]))  # an activation needs its block
         names: Set[str] = set()
         self.plan_labels()
         for i, b in enumerate(eng.blocks):
-            if not b.enabled:
-                self.p.missing(f"rule block {b.name or i + 1} is disabled (enabled: false)",
-                               b.at("enabled"))
             self.block = b
             rules = [x for x in (self.rule(r) for r in b.rules) if x is not None]
             if alone:
@@ -272,5 +323,7 @@ class RuleConverter:
             if not b.rules:
                 self.p.warn(f"rule block '{name}' has no rules: it is left out", b.pos)
                 continue
-            items.append(ir.Block(name, (), tuple(rules), settings=tuple(self.norms.get(id(b), ()))))
+            off = () if b.enabled else (ir.Setting("enabled", "no"),)  # its rules never fire
+            items.append(ir.Block(name, (), tuple(rules),
+                                  settings=tuple(self.norms.get(id(b), ())) + off))
         return items

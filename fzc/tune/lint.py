@@ -369,7 +369,9 @@ class _Linter:
         """(variable, term, Is node) of every `x is T` a condition reads."""
         e = ir.strip_parens(e)
         if isinstance(e, ir.Is):
-            yield (r.resolve(e.var) if r is not None else e.var), e.term, e
+            var = r.resolve(e.var) if r is not None else e.var
+            if var in self.tables.vars:  # else a disabled output's: 0, it reads nothing
+                yield var, e.term, e
         elif isinstance(e, ir.Not):
             yield from self._atoms(e.operand, r, stack)
         elif isinstance(e, (ir.And, ir.Or)):
@@ -432,6 +434,8 @@ class _Linter:
         e = ir.strip_parens(e)
         if isinstance(e, ir.Is):
             var = r.resolve(e.var) if r is not None else e.var
+            if var not in self.tables.vars:  # a disabled output's condition: 0
+                return 0.0, 0.0
             term = self.tables.vars[var].terms[e.term]
             y = self.fn(term)(self._axis(var, self._peaks(var, [e.term])))
             y = self._hedge(e.hedges, y)
