@@ -13,6 +13,7 @@ import numpy as np
 
 from . import ir
 from .errors import Diagnostic, FzError
+from .terms import view_range
 
 
 def _figure(w: float, h: float):
@@ -58,7 +59,7 @@ def _input_panels(system):
         if key in seen or not terms:
             continue
         seen.add(key)
-        panels.append((title, (rng.lo.value, rng.hi.value), unit, terms))
+        panels.append((title, view_range(rng.lo.value, rng.hi.value, terms), unit, terms))
     return panels
 
 

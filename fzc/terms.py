@@ -146,6 +146,35 @@ def get(name: str) -> Optional[TermKind]:
     return KINDS.get(name)
 
 
+def view_range(lo: float, hi: float, terms=()) -> Tuple[float, float]:
+    """A finite window over a range that may have infinite ends (`[0, inf]`), for
+    what samples or normalises a range (plots, lint's grids, the Merger's scale).
+    A finite range is itself. An infinite end moves beyond the extreme finite
+    position among the terms' parameters and the finite end, by the spread of those
+    positions (at least 1; 10 when there is only one); with none at all the window is
+    [-10, 10]."""
+    import math
+
+    if math.isfinite(lo) and math.isfinite(hi):
+        return float(lo), float(hi)
+    pts = []
+    for term in terms:
+        kind = KINDS.get(term.kind)
+        if kind is None:
+            continue
+        roles = kind.param_roles(len(term.args))
+        for role, num in zip(roles, term.args):
+            if role == "position" and math.isfinite(num.value):
+                pts.append(float(num.value))
+    pts += [float(v) for v in (lo, hi) if math.isfinite(v)]
+    if not pts:
+        return -10.0, 10.0
+    a, b = min(pts), max(pts)
+    pad = max(b - a, 1.0) if len(set(pts)) > 1 else 10.0
+    return (float(lo) if math.isfinite(lo) else a - pad,
+            float(hi) if math.isfinite(hi) else b + pad)
+
+
 def _register(name):
     def deco(f):
         KINDS[name] = _with_fn(KINDS[name], f)

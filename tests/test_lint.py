@@ -386,3 +386,29 @@ def test_formula_gap_and_similar_sets():
     # 1 - x and 1 - 0.99x: one peak, nearly one width
     assert got[1] == ("sets 'lo' and 'spare' of 'a' are hard to tell apart: overlap 1 (eq 18, "
                       "limit 0.8), distance 0.003 (eq 16, cutoff 0.1)")
+
+
+INFINITE = """\
+system s: tsk 0
+  input x in [0, inf]
+    lo = gauss(0, 4)
+    hi = gauss(9, 3)
+  output y in [0, 1]
+  rule 1: if x is lo then y = 0
+  rule 2: if x is hi then y = 1
+"""
+
+
+def test_an_infinite_range_is_linted_over_a_finite_window(tmp_path):
+    import warnings
+
+    p = write(tmp_path, INFINITE)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no inf - inf or NaN on the way
+        r = run(p)
+    assert r.exit_code == 1, r.output
+    # the window is [0, 18]: the sets' centres 0 and 9 and one spread beyond
+    assert lines(r) == [f"{p}:2:9: warning: no set of 'x' reaches 0.5 on [3.33, 6.5] "
+                        f"(the best membership falls to 0.193)",
+                        f"{p}:2:9: warning: no set of 'x' reaches 0.5 on [11.5, 18] "
+                        f"(the best membership falls to 0.000123)"]

@@ -78,3 +78,17 @@ def test_fzc_plot_writes_the_figure_without_traceback(tmp_path):
     assert "Traceback" not in r.output and "2 panels" in r.output
     assert out.read_bytes()[:4] == b"\x89PNG"
     assert plot_memberships(fzc.load(src), tmp_path / "q.png") == 2
+
+
+def test_an_infinite_range_is_drawn_over_its_sets():
+    from fzc.terms import view_range
+
+    m = fzc.load_text("system s: tsk 0\n  input x in [-inf, 0]\n    a = gauss(-6, 2)\n"
+                      "    b = trapezoid(-inf, -inf, -3, -1)\n  output y in [0, 1]\n"
+                      "  rule: if x is a then y = 1\n  rule: if x is b then y = 0\n", "i.fz")
+    (ax,) = membership_figure(m).axes
+    lo, hi = ax.get_xlim()
+    # the finite positions -6, -3, -1 and the range's end 0, one spread (6) below
+    assert (lo, hi) == pytest.approx(view_range(float("-inf"), 0.0, m.system().input_decls[0].terms))
+    assert (lo, hi) == pytest.approx((-12.0, 0.0))
+    assert np.all(np.isfinite(curves(ax)["a"][0]))

@@ -54,6 +54,7 @@ import numpy as np
 
 from .. import ir
 from ..errors import Diagnostic, FzError
+from ..terms import view_range
 
 RHO_CUTOFF = 0.1
 DELTA_TH = 0.8
@@ -146,6 +147,8 @@ class SetLayout:
                     sets.append(SetRef(owner, t.name, index[a], index[b]))
                     kinds.append(t.kind)
             if sets:
+                if rng is not None:  # a range with an infinite end: a finite window
+                    rng = view_range(rng[0], rng[1], tlist)
                 if rng is None or not rng[0] < rng[1]:
                     raise FzError(Diagnostic(f"'{owner}' has no range to normalise its sets by",
                                              module.path))

@@ -197,11 +197,12 @@ def _owners(system: ir.System) -> List[_Owner]:
     conditions = system.condition_names()
     out = []
 
-    def rng(decl):
+    def rng(decl):  # a finite window where a range has an infinite end
         if decl.range is not None:
-            return (float(decl.range.lo.value), float(decl.range.hi.value))
+            return term_kinds.view_range(decl.range.lo.value, decl.range.hi.value, decl.terms)
         d = domains.get(getattr(decl, "domain", None) or "")
-        return (float(d.range.lo.value), float(d.range.hi.value)) if d is not None else None
+        return (term_kinds.view_range(d.range.lo.value, d.range.hi.value, d.terms)
+                if d is not None else None)
 
     for item in system.body:
         if isinstance(item, ir.Domain):
@@ -415,18 +416,24 @@ class _Linter:
         return tuple(dict.fromkeys(out))
 
     def _axis(self, var: str, extra: Iterable[float] = ()) -> np.ndarray:
-        v = self.tables.vars[var]
-        lo, hi = v.range if v.range is not None else (-1.0, 1.0)
+        lo, hi = self._window(var) or (-1.0, 1.0)
         x = np.linspace(lo, hi, self.grid)
         pk = [p for p in extra if lo <= p <= hi]
         return np.unique(np.concatenate([x, pk])) if pk else x
 
-    def _peaks(self, var: str, term_names) -> List[float]:
+    def _window(self, var: str) -> Optional[Tuple[float, float]]:
+        """The variable's range, finite (`terms.view_range` where an end is infinite)."""
         v = self.tables.vars[var]
         if v.range is None:
+            return None
+        return term_kinds.view_range(*v.range, v.terms.values())
+
+    def _peaks(self, var: str, term_names) -> List[float]:
+        v = self.tables.vars[var]
+        w = self._window(var)
+        if w is None:
             return []
-        return [min(max(_shape(v.terms[n], *v.range, self.grid, self.fn(v.terms[n]))[0],
-                        v.range[0]), v.range[1])
+        return [min(max(_shape(v.terms[n], *w, self.grid, self.fn(v.terms[n]))[0], w[0]), w[1])
                 for n in term_names if n in v.terms and self.fn(v.terms[n]) is not None]
 
     def _bounds(self, e, r):
@@ -458,15 +465,14 @@ class _Linter:
 
         ref = Reference(self.system)
         names = list(self.system.input_names)
-        mid = np.array([0.5 * (sum(self.tables.vars[n].range))
-                        if self.tables.vars[n].range else 0.0 for n in names])
+        mid = np.array([0.5 * sum(self._window(n)) if self._window(n) else 0.0
+                        for n in names])
         for k, r, inputs, atoms in sampled:
             d = len(inputs)
             g = max(2, min(self.grid, int(_SAMPLE_BUDGET ** (1.0 / d)))) if d else 1
             axes = []
             for n in inputs:
-                v = self.tables.vars[n]
-                lo, hi = v.range if v.range is not None else (-1.0, 1.0)
+                lo, hi = self._window(n) or (-1.0, 1.0)
                 tested = [t for var, t, _ in atoms if var == n]
                 pk = [p for p in self._peaks(n, tested) if lo <= p <= hi]
                 axes.append(np.unique(np.concatenate([np.linspace(lo, hi, g), pk])))
