@@ -349,40 +349,28 @@ def retarget_expects(text: str, path: str = "<trained>") -> str:
     on rules/ checks that the installed files still compute what the reproduction
     measured; a trailing comment keeps the hand-set check and says whether the trained
     file still meets it."""
-    import math
-
-    import numpy as np
-
-    from ..module import load_text
-    from ..expect import check_passes
+    from ..expect import check_passes, evaluated, label_of
     from ..format import format_check
+    from ..module import load_text
     from ..numbers import format_number
 
     m = load_text(text, path)
     lines = text.split("\n")
-    for system in m.systems:
-        if not system.expects:
-            continue
-        k = m.compile(system.name)
-        outs = {o.name: o for o in system.outputs}
-        for e in system.expects:
-            given = dict((n, v.value) for n, v in e.inputs)
-            y = k(np.array([given[n] for n in k.inputs], dtype=float))
-            new, old, held = [], [], True
-            for c in e.checks:
-                val = float(y[k.outputs.index(c.output)])
-                classes = list(outs[c.output].classes)
-                if classes and not math.isnan(val) and float(val).is_integer():
-                    new.append(f"{c.output} is {classes[int(val)]}")
-                else:
-                    new.append(f"{c.output} ~ {format_number(round(val, 4))} +- 0.001")
-                old.append(format_check(c))
-                held = held and bool(check_passes(c, val, classes))
-            i = e.span.line - 1
-            head = lines[i][:lines[i].index("->")]
-            lines[i] = (head + "-> " + ", ".join(new) + "  # trained output; the hand-set "
-                        "file expects " + ", ".join(old)
-                        + (" (met)" if held else " (not met)"))
+    checks: Dict[int, list] = {}  # expect line (0-based) -> [(check, value, classes)]
+    for _, e, c, val, classes in evaluated(m):
+        checks.setdefault(e.span.line - 1, []).append((c, val, classes))
+    for i, cs in checks.items():
+        new, old, held = [], [], True
+        for c, val, classes in cs:
+            label = label_of(val, classes)
+            new.append(f"{c.output} is {label}" if label is not None
+                       else f"{c.output} ~ {format_number(round(val, 4))} +- 0.001")
+            old.append(format_check(c))
+            held = held and bool(check_passes(c, val, classes))
+        head = lines[i][:lines[i].index("->")]
+        lines[i] = (head + "-> " + ", ".join(new) + "  # trained output; the hand-set "
+                    "file expects " + ", ".join(old)
+                    + (" (met)" if held else " (not met)"))
     return "\n".join(lines)
 
 
