@@ -74,9 +74,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     only = tuple(g for g in args.only.split(",") if g)
     team_cases = cases(only)
+    from fzc.errors import FzError
+
     for folder in args.folders:
         t0 = time.perf_counter()
-        rows = run(folder, team_cases)
+        try:
+            rows = run(folder, team_cases)
+        except (FzError, OSError) as e:
+            print(e, file=sys.stderr)
+            return 1
         print(f"== {folder}")
         for label, s, ok in rows:
             sp = "-" if s["spread"] is None else f"{s['spread']:.1f}"
