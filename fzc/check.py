@@ -411,7 +411,7 @@ def check_settings(ctx: Ctx, s: ir.System, kind: Optional[str]) -> None:
             hint = did_you_mean(st.key, keys) or did_you_mean(st.key, SYSTEM_SETTINGS)
             if st.key == "activation":
                 hint = "'activation' is a setting of a block: indent it under one"
-            if st.key in ("default", "clip", "hold"):
+            if st.key in ("default", "clip", "hold", "nan_default"):
                 whose = "an input or output" if st.key == "clip" else "an output"
                 hint = f"'{st.key}' is a setting of {whose}: indent it under one"
             ctx.error(f"unknown setting '{st.key}'", st.key_span, hint=hint)
@@ -644,7 +644,13 @@ def _check_output(ctx: Ctx, scope: Scope, o: ir.Output) -> None:
                 ctx.error("'hold' is for numeric outputs: a classification output has no "
                           "previous value to keep", st.key_span,
                           hint="give it a 'default:' for rows where no rule fires")
-        check_var_settings(ctx, [st for st in o.settings if st.key != "hold"],
+            if st.key == "nan_default":
+                ctx.error("'nan_default' is for numeric outputs (fuzzylite's default, "
+                          "which also replaces a NaN value)", st.key_span,
+                          hint="a classification output's 'default:' is for rows where no "
+                          "rule fires")
+        check_var_settings(ctx, [st for st in o.settings
+                                 if st.key not in ("hold", "nan_default")],
                            {"default": None}, "a classification output")
         return
     okind = scope.output_kind(o.name)
@@ -668,7 +674,8 @@ def _check_output(ctx: Ctx, scope: Scope, o: ir.Output) -> None:
     check_terms(ctx, scope, o.terms, where, o.name)
     own = [st for st in o.settings if st.key in OUTPUT_OWN]
     check_var_settings(ctx, [st for st in o.settings if st.key not in OUTPUT_OWN],
-                       {"default": None, "clip": YES_NO, "hold": YES_NO, "enabled": YES_NO},
+                       {"default": None, "clip": YES_NO, "hold": YES_NO, "enabled": YES_NO,
+                        "nan_default": YES_NO},
                        "an output")
     _check_output_own(ctx, scope, o, own, okind)
 
@@ -727,8 +734,8 @@ def check_var_settings(ctx: Ctx, settings, allowed: Dict[str, Optional[Tuple[str
                 f"{what} takes {', '.join(allowed)}" if allowed else None)
             if st.key in SYSTEM_SETTINGS:
                 hint = f"'{st.key}' is a system setting: write it at the system's level"
-            elif st.key == "hold":
-                hint = "'hold' is a setting of an output: indent it under one"
+            elif st.key in ("hold", "nan_default"):
+                hint = f"'{st.key}' is a setting of an output: indent it under one"
             ctx.error(f"unknown setting '{st.key}' for {what}", st.key_span, hint=hint)
             continue
         if not _first_time(ctx, st, seen):
@@ -789,19 +796,15 @@ def _term_call_span(ctx: Ctx, t: ir.Term) -> Optional[ir.Span]:
 
 def _check_formula(ctx: Ctx, scope: Scope, t: ir.Term, where: str) -> None:
     """A formula term: arithmetic over x (an input's or a Mamdani output's own
-    value), the inputs (input and TSK output terms), and earlier TSK outputs
-    (TSK output terms)."""
+    value, a TSK output's rule strength), the inputs and derived inputs, and the
+    numeric outputs (docs/semantics.md *Terms*: of this evaluation where declared
+    before the term's output, else of the evaluation before)."""
     from .check_rules import FUNCTIONS
 
     if where == "tsukamoto_output":
         ctx.error("a tsukamoto output's terms are monotonic kinds; a formula has no "
                   "inverse", t.kind_span)
         return
-    owner = None
-    if where == "tsk_output":
-        owner = next((s for s in scope.syms.values() if s.kind == "output"
-                      and any(x is t for x in getattr(s.decl, "terms", ()))), None)
-
     def walk(e) -> None:
         e = ir.strip_parens(e)
         if isinstance(e, (ir.Is, ir.Not, ir.And, ir.Or)):
@@ -841,20 +844,16 @@ def _check_formula(ctx: Ctx, scope: Scope, t: ir.Term, where: str) -> None:
                           f"system also has {s.what} named 'x'", e.span,
                           hint="rename that variable")
             return
-        if where == "mamdani_output":
-            ctx.error(f"a Mamdani output's formula is a function of x alone, not of "
-                      f"'{e.name}'", e.span)
-            return
         if s is not None and s.kind in ("input", "derived"):
             scope.used_names.add(e.name)
             return
-        if where == "tsk_output" and s is not None and s.kind == "output":
-            if owner is not None and s.pos >= owner.pos:
-                ctx.error(f"a formula may read only outputs declared before its own; "
-                          f"'{e.name}' is not", e.span)
-            elif scope.output_kind(e.name) not in ("tsk", "tsukamoto"):
-                ctx.error(f"a formula may read TSK and Tsukamoto outputs, not the "
-                          f"{scope.output_kind(e.name)} output '{e.name}'", e.span)
+        if s is not None and s.kind == "output" and s.decl.classes:
+            ctx.error(f"'{e.name}' is a classification output; a formula reads numbers",
+                      e.span)
+            return
+        if s is not None and s.kind == "output":
+            # on an input: its value of the evaluation before (fuzzylite's; *Terms*); on
+            # an output: of this evaluation where declared before its own, else before
             return
         what = f"'{e.name}' is {s.what}" if s is not None else f"undefined name '{e.name}'"
         pool = scope.readable() + (["x"] if where != "tsk_output" else [])

@@ -135,6 +135,9 @@ def check_is(ctx: Ctx, env: Env, node: ir.Is) -> None:
                 ctx.error(f"'{var}' has no term '{node.term}'", node.term_span,
                           hint=did_you_mean(node.term, terms))
             return
+        if s.kind == "output":
+            _output_degree(ctx, env, node, s)
+            return
         if s.kind not in ("input", "derived"):
             ctx.error(f"'{var}' is {s.what}, not an input", node.var_span,
                       hint=_not_input_hint(s.kind, var))
@@ -149,6 +152,28 @@ def check_is(ctx: Ctx, env: Env, node: ir.Is) -> None:
     shown = f"'{var}' ({target} here)" if alias else f"'{var}'"
     hint = did_you_mean(node.term, terms) or (None if terms else f"'{target}' has no terms")
     ctx.error(f"{shown} has no term '{node.term}'", node.term_span, hint=hint)
+
+
+def _output_degree(ctx: Ctx, env: Env, node: ir.Is, s) -> None:
+    """`y is T` on an (enabled) numeric output in a rule's condition: the degree the
+    rules before it concluded `y is T` with (fuzzylite's; docs/semantics.md, *Rules*)."""
+    scope, var = env.scope, node.var
+    if s.decl.classes:
+        ctx.error(f"'{var}' is a classification output; a condition reads a numeric "
+                  f"output's degree", node.var_span,
+                  hint="a condition tests inputs, or the terms of a numeric output")
+        return
+    if env.let_pos is not None:
+        ctx.error(f"a named condition cannot read output '{var}'", node.var_span,
+                  hint=f"'{var} is {node.term}' is the degree the rules before the one that "
+                       f"reads it concluded: write it in that rule's condition")
+        return
+    terms = scope.output_terms(var)
+    if node.term not in terms:
+        ctx.error(f"'{var}' has no term '{node.term}'", node.term_span,
+                  hint=did_you_mean(node.term, terms) or (None if terms else (
+                      f"'{var}' has no terms: a condition on an output reads the degree "
+                      f"the rules before it concluded one of its terms with")))
 
 
 def _disabled(decl) -> bool:

@@ -77,6 +77,25 @@ def _num(n: ir.Num) -> str:
     return format_number(n.value)
 
 
+def _reads_degrees(system: ir.System) -> bool:
+    """Whether a rule's condition reads an (enabled) numeric output's degree."""
+    outs = {o.name for o in system.outputs if not o.classes and not any(
+        st.key == "enabled" and st.value == "no" for st in o.settings)}
+
+    def walk(e) -> bool:
+        e = ir.strip_parens(e)
+        if isinstance(e, ir.Is):
+            return e.var in outs
+        if isinstance(e, ir.Not):
+            return walk(e.operand)
+        if isinstance(e, (ir.And, ir.Or)):
+            return any(walk(x) for x in e.operands)
+        return False
+    rules = [r for i in system.body for r in ((i,) if isinstance(i, ir.Rule) else
+                                                i.rules if isinstance(i, ir.Block) else ())]
+    return any(walk(r.condition) for r in rules)
+
+
 def _rule_text(r: ir.Rule, block: Optional[str] = None) -> str:
     s = f"if {_expr(r.condition)} then {', '.join(_consequent(c) for c in r.consequents)}"
     if r.weight is not None:
@@ -947,6 +966,13 @@ class _SystemDiff:
             if i not in used:
                 self.emit(pos, "rule", lab, _rule_text(r, blk and blk.name), None, "removed",
                           removed=True)
+        if _reads_degrees(self.a.system) or _reads_degrees(self.b.system):
+            # a condition on an output reads the rules before it: their order is meaning
+            new_order = [rb[j][1] for j in sorted(pair)]
+            old_order = [rb[j][1] for j in sorted(pair, key=lambda j: pair[j])]
+            if new_order != old_order:
+                self.emit((-1,), "rule", "rule order", ", ".join(old_order),
+                          ", ".join(new_order), "changed")
 
     # ---------------------------------------------------------- expect, tune
     def _expect_key(self, e: ir.Expect, side: str):

@@ -65,3 +65,41 @@ def rule_block(rules, name: str = "", act: str = "General", imp: str = "Minimum"
     return head + (f"  enabled: true\n  conjunction: {conj}\n  disjunction: {disj}\n"
                    f"  implication: {imp}\n  activation: {act}\n") + \
         "".join(f"  rule: {r}\n" for r in rules)
+
+
+def two_inputs(first: str = "x", mid: bool = False) -> str:
+    """An FLL engine's head: input `first` in [0, 1] with triangles lo, (mid,) hi, and
+    input v in [0, 1] with ramps lo, hi; the tests add outputs and rule blocks."""
+    m = "  term: mid Triangle 0.000 0.500 1.000\n" if mid else ""
+    return f"""\
+Engine: e
+InputVariable: {first}
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  term: lo Triangle 0.000 0.000 1.000
+{m}  term: hi Triangle 0.000 1.000 1.000
+InputVariable: v
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  term: lo Ramp 1.000 0.000
+  term: hi Ramp 0.000 1.000
+"""
+
+
+def mamdani_abc(name: str, agg: str = "Maximum") -> str:
+    """A Mamdani output in [0, 1] with triangles a, b, c, Centroid 200, default nan."""
+    return f"""\
+OutputVariable: {name}
+  enabled: true
+  range: 0.000 1.000
+  lock-range: false
+  aggregation: {agg}
+  defuzzifier: Centroid 200
+  default: nan
+  lock-previous: false
+  term: a Triangle 0.000 0.250 0.500
+  term: b Triangle 0.250 0.500 0.750
+  term: c Triangle 0.500 0.750 1.000
+"""

@@ -109,9 +109,9 @@ def test_fll_round_trip_reproduces_fuzzylite(rel):
 # what .fz still lacks (docs/interop.md), written into an example: an error at its place
 GAP_EDITS = {
     # (old text, new text, what the error points at)
-    "an input's formula reading an output": (
-        "term: NEAR_9 Triangle 8.000 9.000 10.000", "term: NEAR_9 Function outputFx * x",
-        "NEAR_9"),
+    # (an input's formula reading an output is one now: test_interop_conditions.py)
+    "a comparison in a formula": (
+        "term: NEAR_9 Triangle 8.000 9.000 10.000", "term: NEAR_9 Function x < 9", "NEAR_9"),
 }
 
 

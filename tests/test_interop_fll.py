@@ -146,9 +146,9 @@ def test_an_output_concluded_by_two_rules_joins_them_by_its_aggregation():
     assert "let y_is_a = x is lo or x is hi" in fz(text)
     probor = text.replace("aggregation: Maximum", "aggregation: AlgebraicSum")
     assert "or: probor" in fz(probor)  # no rule uses `or`: it can be the aggregation
+    # `or` used, max, not probor: no named condition says it, the output's degree does
     bad = probor.replace("if x is lo then y is a", "if x is lo or x is hi then y is a")
-    e = error(bad)
-    assert "aggregation (probor), which is not the system's or (max)" in str(e)
+    assert "rule: if y is a then y is b" in fz(bad)
 
 
 def test_settings_must_agree_only_where_they_are_used():
@@ -244,13 +244,11 @@ def test_fis_has_one_and_method_its_blocks_must_agree():
     assert "AndMethod='min'" in lossy and "OrMethod='max'" in lossy
 
 
-def test_a_chained_condition_from_a_block_with_its_own_norms_is_refused():
+def test_a_chained_condition_from_a_block_with_its_own_norms_reads_the_degree():
     two = BLOCK + BLOCK.replace("conjunction: Minimum", "conjunction: AlgebraicProduct")
     text = HEAD + OUT + two.replace("if x is hi then", "if x is hi and x is lo then") + \
         "  rule: if y is b then y is a\n"
-    e = error(text)
-    assert "concluded in rule block" in str(e) and "cannot express this yet" in str(e)
-    assert e.diagnostics[0].line == text.splitlines().index("  rule: if y is b then y is a") + 1
+    assert "rule: if y is b then y is a" in fz(text)  # test_interop_conditions.py
 
 
 def test_and_with_conjunction_none_is_an_error_at_the_and():
@@ -262,7 +260,7 @@ def test_and_with_conjunction_none_is_an_error_at_the_and():
 
 
 @pytest.mark.parametrize("change, needle, line", [
-    (("term: hi Triangle 0.000 1.000 1.000", "term: hi Function y * x"), "reads 'y'", 7),
+    (("term: hi Triangle 0.000 1.000 1.000", "term: hi Function y < x"), "operator '<'", 7),
 ])
 def test_what_fz_lacks_is_an_error_naming_it_at_its_place(change, needle, line):
     e = error(FLL.replace(*change))
@@ -495,13 +493,9 @@ def test_open_shoulders_import_and_others_infinities_are_refused():
                                eng.output_variables[0].value, atol=1e-9, equal_nan=True)
     # and back out: fuzzylite's spelling
     assert "term: lo Trapezoid -inf -inf 0.2 0.6" in interop.export_text(got, "fll", "e.fz").text
-    # other infinities are fuzzylite's arithmetic (tests/test_interop_terms.py); a TSK
-    # output's terms take finite numbers where its default is a number (else formulas,
-    # tests/test_interop_gaps.py)
-    tsk = NORM_TSK_OUT.replace("term: a Constant 0.2", "term: a Constant inf").replace(
-        "default: nan", "default: 0.5")
-    e = error(HEAD + tsk + BLOCK.replace("implication: Minimum", "implication: none"))
-    assert "an infinite parameter in a Constant term" in str(e) and where(e)[1] == 16
+    # other infinities are fuzzylite's arithmetic (tests/test_interop_terms.py); an
+    # infinite TSK value is a formula, with `nan_default: yes` where the default is a
+    # number (tests/test_interop_gaps.py, tests/test_interop_outputs.py)
 
 
 # activation methods: every one (and its parameters), Mamdani and TSK, against
@@ -561,8 +555,7 @@ def test_every_activation_gives_fuzzylites_results(act, kind):
         assert f"the activation '{act}' of rule block 'one'" in str(e.value)
 
 
-def test_a_chained_condition_from_a_block_with_an_activation_is_refused():
+def test_a_chained_condition_from_a_block_with_an_activation_reads_the_degree():
     text = FLL.replace("activation: General", "activation: Highest 1") + \
         "  rule: if y is b then y is a\n"
-    e = error(text)
-    assert "whose activation is not General" in str(e)
+    assert "rule: if y is b then y is a" in fz(text)  # test_interop_conditions.py

@@ -24,24 +24,11 @@ from fzc.errors import FzError
 
 fl = pytest.importorskip("fuzzylite")
 
+from fll_checks import two_inputs  # noqa: E402
 from fll_checks import close, fuzzylite_rows, pair_grid, rule_block  # noqa: E402
 from fll_checks import conforms as fll_conforms  # noqa: E402
 
-HEAD = """\
-Engine: e
-InputVariable: x
-  enabled: true
-  range: 0.000 1.000
-  lock-range: false
-  term: lo Triangle 0.000 0.000 1.000
-  term: hi Triangle 0.000 1.000 1.000
-InputVariable: v
-  enabled: true
-  range: 0.000 1.000
-  lock-range: false
-  term: lo Ramp 1.000 0.000
-  term: hi Ramp 0.000 1.000
-"""
+HEAD = two_inputs('x')
 
 
 def mamdani(name: str, enabled: bool = True) -> str:
@@ -141,9 +128,9 @@ system s: mamdani
     with pytest.raises(FzError) as e:
         interop.export_text(text, "fll")
     assert "'not' over a condition on the disabled variable 'y'" in str(e.value)
-    with pytest.raises(FzError) as e:  # an enabled output is still no condition
-        fzc.load_text(text.replace("    enabled: no\n", ""))
-    assert "not an input" in str(e.value)
+    # on an enabled output it is the degree rule 1 concluded (test_interop_conditions.py)
+    on = fzc.load_text(text.replace("    enabled: no\n", ""))
+    assert close(on.compile(backend="numba").batch(X), on.compile(backend="reference").batch(X))
     with pytest.raises(FzError) as e:
         fzc.load_text(text.replace("y is very A", "y is very Q"))
     assert "has no term 'Q'" in str(e.value)
@@ -197,30 +184,13 @@ def test_the_warnings_say_where_infinite_values_differ():
 
 
 def test_what_stays_refused():
-    # a Linear membership function of a Mamdani output: one value per row of inputs
+    # a Linear membership function of a Mamdani output imports now: its value at every
+    # point, as fuzzylite's C++ reads it (tests/test_interop_rowterms.py), with a warning
     out = mamdani("z").replace("term: c Triangle 0.500 0.750 1.000", "term: c Linear 1 0")
-    with pytest.raises(FzError) as e:
-        interop.import_text(inputs_with() + out + block(["if u is hi then z is c"]), "e.fll")
-    assert "a Linear term as a membership function of a Mamdani output" in str(e.value)
-    # an infinite Constant on a Mamdani output with a default: where the output is
-    # NaN (one rule implying -inf, say), fuzzylite's is its default
-    out = INF_OUT.replace("default: nan", "default: 0.3")
-    with pytest.raises(FzError) as e:
-        interop.import_text(inputs_with() + out + block(["if u is hi then z is d"]), "e.fll")
-    assert "an infinite parameter in a Constant term of an output whose default" in str(e.value)
-    for defuzz in ("Bisector", "LargestOfMaximum", "SmallestOfMaximum"):  # they search
-        out = INF_OUT.replace("Centroid", defuzz)  # an infinite set as .fz's do not
-        with pytest.raises(FzError) as e:
-            interop.import_text(inputs_with() + out + block(["if u is hi then z is d"]),
-                                "e.fll")
-        assert "whose defuzzifier is not Centroid or MeanOfMaximum" in str(e.value)
-    # an infinite TSK consequent with a default: 0 * inf where a rule does not
-    # fire is NaN, which fuzzylite's output replaces by its default, .fz's not
-    t = tsk("t").replace("term: a Constant 0.200", "term: a Constant inf").replace(
-        "default: nan", "default: 0.5")
-    with pytest.raises(FzError) as e:
-        interop.import_text(inputs_with() + t + block(["if u is hi then t is a"]), "e.fll")
-    assert "an infinite parameter in a Constant term" in str(e.value)
+    got = interop.import_text(inputs_with() + out + block(["if u is hi then z is c"]), "e.fll")
+    assert ["at every point of the axis" in w.message for w in got.warnings] == [True]
+    # infinite values with a default that is a number, and under Bisector,
+    # Smallest/LargestOfMaximum: tests/test_interop_outputs.py
 
 
 def test_lint_reads_a_condition_on_a_disabled_output_as_0():

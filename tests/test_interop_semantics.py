@@ -25,41 +25,14 @@ from fzc.parse import parse
 
 fl = pytest.importorskip("fuzzylite")
 
+from fll_checks import two_inputs, mamdani_abc  # noqa: E402
 from fll_checks import close, fuzzylite_rows, pair_grid, rule_block  # noqa: E402
 from fll_checks import conforms as fll_conforms  # noqa: E402
 
-HEAD = """\
-Engine: e
-InputVariable: x
-  enabled: true
-  range: 0.000 1.000
-  lock-range: false
-  term: lo Triangle 0.000 0.000 1.000
-  term: mid Triangle 0.000 0.500 1.000
-  term: hi Triangle 0.000 1.000 1.000
-InputVariable: v
-  enabled: true
-  range: 0.000 1.000
-  lock-range: false
-  term: lo Ramp 1.000 0.000
-  term: hi Ramp 0.000 1.000
-"""
+HEAD = two_inputs('x', mid=True)
 
 
-def mamdani(name: str, agg: str = "Maximum") -> str:
-    return f"""\
-OutputVariable: {name}
-  enabled: true
-  range: 0.000 1.000
-  lock-range: false
-  aggregation: {agg}
-  defuzzifier: Centroid 200
-  default: nan
-  lock-previous: false
-  term: a Triangle 0.000 0.250 0.500
-  term: b Triangle 0.250 0.500 0.750
-  term: c Triangle 0.500 0.750 1.000
-"""
+mamdani = mamdani_abc
 
 
 def tsk(name: str, agg: str, defuzz: str = "WeightedAverage") -> str:
@@ -291,22 +264,19 @@ def test_a_condition_on_an_output_from_a_block_with_its_own_norms_in_that_block(
     assert "rule: if (x is mid and v is hi) then z is c" in got
 
 
-def test_a_condition_on_an_output_from_a_block_with_other_norms_is_refused_why():
+def test_a_condition_on_an_output_from_a_block_with_other_norms_reads_its_degree():
+    # no condition rewritten says it: the output's degree itself (test_interop_conditions.py)
     text = HEAD + mamdani("y") + mamdani("z") + \
         block(["if x is lo and v is lo then z is a"], "one") + \
         block(["if x is mid and v is hi then y is b"], "two", conj="AlgebraicProduct") + \
         block(["if y is b then z is c"], "three")
-    with pytest.raises(FzError) as e:
-        interop.import_text(text, "e.fll")
-    assert "concluded in rule block 'two'" in str(e.value)
+    assert "rule: if y is b then z is c" in conforms(text)
 
 
-def test_a_condition_on_an_output_from_a_block_with_an_activation_is_refused():
+def test_a_condition_on_an_output_from_a_block_with_an_activation_reads_its_degree():
     text = HEAD + mamdani("y") + mamdani("z") + \
         block(["if x is lo then y is a", "if y is a then z is c"], "one", "Highest 1")
-    with pytest.raises(FzError) as e:
-        interop.import_text(text, "e.fll")
-    assert "whose activation is not General" in str(e.value)
+    assert "rule: if y is a then z is c" in conforms(text)
 
 
 # ---------------------------------------------------------------- the language
@@ -430,9 +400,8 @@ def test_a_condition_on_an_output_from_several_rules_of_a_block_with_its_own_nor
     other = text.replace("aggregation: Maximum", "aggregation: AlgebraicSum", 1)
     assert "  or: probor\n" in conforms(other)
     used = other.replace("if x is lo and v is lo then z is a", "if x is lo or v is lo then z is a")
-    with pytest.raises(FzError) as e:  # the system's `or` (max) is used: not probor
-        interop.import_text(used, "e.fll")
-    assert "combines them with its aggregation (probor)" in str(e.value)
+    # the system's `or` (max) is used, not probor: the degree itself
+    assert "rule: if y is b and v is hi then z is c" in conforms(used)
     # a block whose own `or` is the aggregation joins them inline with it
     own_or = used.replace("if x is hi and v is lo then y is b", "if x is hi or v is lo then y is b")
     own_or = own_or.replace("conjunction: AlgebraicProduct\n  disjunction: Maximum",

@@ -395,13 +395,15 @@ def test_constant_and_linear_membership_functions_are_formulas():
     assert "c = 0.3*rectangle(-inf, inf)" in out and "b = 0.6*rectangle(-inf, inf)" in out
 
 
-def test_a_linear_membership_function_of_a_mamdani_output_is_refused():
+def test_a_linear_membership_function_of_a_mamdani_output_warns_at_its_line():
+    # its value at every point of the axis (tests/test_interop_rowterms.py); here the
+    # engine's input is called x, which a formula on the output would read as the axis
     text = HEAD + OUT.replace("term: b Triangle 0.500 0.750 1.000", "term: b Linear 1 0") + \
         "RuleBlock:\n  enabled: true\n  conjunction: Minimum\n  disjunction: Maximum\n" \
         "  implication: Minimum\n  activation: General\n  rule: if x is hi then y is b\n"
     with pytest.raises(FzError) as e:
         interop.import_text(text, "e.fll")
-    assert "a Linear term as a membership function of a Mamdani output" in str(e.value)
+    assert "reading the input 'x'" in str(e.value)
     assert e.value.diagnostics[0].line == 17
 
 

@@ -14,7 +14,11 @@ that vectorises, and SoA, are what make a fuzzy kernel fast):
   loop D   everything else, straight-line per sample: memberships, hedges,
            named conditions, rule strengths, TSK sums and classification;
   then     Mamdani outputs, one sample at a time over the output grid, in a
-           function of its own.
+           function of its own (a formula term that reads more than x, the
+           row's inputs or outputs: its grid computed there for each row, the
+           other terms' once in prep; where a TSK output's formula reads a
+           Mamdani output declared before it, that function takes one row and
+           loop D calls it: every output in declared order).
 
 Parameters are read from the `theta` array (and `aux`, the per-theta values
 that `prep` derives: reciprocal widths, sorted discrete points, Mamdani grids),
@@ -64,10 +68,17 @@ class Generator:
         self.D = self.body("        ")
         self.out_rows: List[Tuple[int, str]] = []  # (output index, row offset or constant)
         self.mamdani: List[str] = []  # function texts
+        # Mamdani outputs computed in loop D, row by row in declared order (a TSK
+        # output's formula reads one declared before it): called from there
+        self.row_mamdani: List[int] = []
         self.memo: Dict[tuple, str] = {}
         self.out_local: Dict[int, str] = {}  # TSK output -> its value's local in loop D
         self.hold: List[Tuple[int, int]] = []  # (output index, aux slot of its previous value)
+        # (output index, aux slot) of outputs formulas read as of the evaluation before
+        self.prev: List[Tuple[int, int]] = []
         self.mark = ""  # the `# fz:LINE` of what loop D is generating, for loop B
+        # (output, term) a condition reads -> [its degree so far, where concluded]
+        self.degrees: Dict[Tuple[int, str], List[str]] = {}
         self.b_mark = ""
 
     # ------------------------------------------------------------ helpers
@@ -135,8 +146,12 @@ class Generator:
             return env["x"]
         if tag == "var":
             return env.get(e, None) or self.var(b, "d", e[1])
+        if tag in ("out", "prev") and e in env:  # bound by the caller (a Mamdani row)
+            return env[e]
         if tag == "out":
             return self.out_local[e[1]]
+        if tag == "prev":  # the output's value of the evaluation before
+            return self.a(self.prev_slot(e[1]))
         if tag == "neg":
             return f"-{b.name(self.fexpr(b, e[1], env))}"
         if tag == "bin":
@@ -305,6 +320,10 @@ class Generator:
             return self.atom(node)
         if isinstance(node, L.Zero):  # a disabled input's condition
             return self.c(0.0)
+        if isinstance(node, L.Degree):  # an output's degree so far (not memoised: it grows)
+            got = self.degrees.get((node.out, node.term))
+            v = got[0] if got is not None else self.c(0.0)
+            return T.hedges(node.hedges, D, v) if node.hedges else v
         if isinstance(node, L.Not):
             return D.name(f"{self.c(1.0)} - {D.name(self.cond(node.operand))}")
         if isinstance(node, L.Named):
@@ -388,8 +407,16 @@ class Generator:
                     w = T.hedges(cons.strength, D, s) if cons.strength else s
                     D.emit(f"W[{rows[key]} + i] = {w}")
 
+        # a TSK output's formula reads a Mamdani output declared before it: the
+        # Mamdani outputs are computed in loop D, all outputs in declared order
+        in_order = any(low.outputs[j].kind == "mamdani" for r in low.rules
+                       for _, cons in r.consequents if isinstance(cons, L.TermValue)
+                       and cons.formula is not None for j in _outputs_read(cons.formula))
+        reads = _degree_keys(low)
+        if reads:  # conditions read outputs' degrees: each rule after those before
+            self.ordered_rules(consume, reads)
         pending: List[Tuple[int, object, str]] = []  # rules of a block with an activation
-        for r_i, r in enumerate(low.rules):
+        for r_i, r in enumerate(low.rules if not reads else ()):
             self.mark = f"# fz:{r.line} rule {r.label}"
             D.emit(self.mark)
             s = D.name(self.cond(r.cond))
@@ -419,8 +446,82 @@ class Generator:
                 self.tsk_output(k, o, *acc[k])
             elif o.kind == "class":
                 self.class_output(k, o, strengths[k])
+            elif in_order:
+                self.mamdani_in_d(k, o, rows)
             else:
                 self.mamdani_output(k, o, rows)
+
+    def strength(self, r) -> str:
+        """Rule r's degree (its condition times its weight), marked."""
+        D = self.D
+        self.mark = f"# fz:{r.line} rule {r.label}"
+        D.emit(self.mark)
+        s = D.name(self.cond(r.cond))
+        if r.weight is not None:
+            s = D.tmp(f"{s} * {self.p(r.weight)}", "s")
+        return s
+
+    def ordered_rules(self, consume, reads) -> None:
+        """The rules of a system whose conditions read outputs' degrees (the
+        reference's `_in_order`): a block's rules concluded one by one (general,
+        first, threshold in rule order, last backwards; an activated rule's
+        degree is known before the next is read), or (highest, lowest,
+        proportional) all read before any is concluded; then consumed in rule order."""
+        low, D, c = self.low, self.D, self.c
+        k = 0
+        while k < len(low.rules):
+            j = k
+            while j < len(low.rules) and low.rules[j].block == low.rules[k].block:
+                j += 1
+            act = low.rules[k].activation
+            got: Dict[int, Tuple[str, Optional[str]]] = {}
+            if act is None:
+                for q in range(k, j):
+                    got[q] = (self.strength(low.rules[q]), None)
+                    self.conclude(low.rules[q], got[q][0], None, reads)
+            elif act[0] in ("first", "last", "threshold"):
+                name, n, cmp, thr = act
+                count = D.tmp(c(0.0), "cnt")
+                for q in (range(k, j) if name != "last" else reversed(range(k, j))):
+                    s = self.strength(low.rules[q])
+                    if name == "threshold":
+                        on = D.tmp(f"{s} {self._CMP[cmp]} {c(thr)}", "on")
+                    else:
+                        on = D.tmp(f"({count} < {c(float(n))}) and ({s} > {c(0.0)}) "
+                                   f"and ({s} >= {c(thr)})", "on")
+                        count = D.tmp(f"{count} + ({c(1.0)} if {on} else {c(0.0)})", "cnt")
+                    got[q] = (D.tmp(f"({s} if {on} else {c(0.0)})", "act"), on)
+                    self.conclude(low.rules[q], got[q][0], on, reads)
+            else:
+                ss = [self.strength(low.rules[q]) for q in range(k, j)]
+                r = low.rules[j - 1]
+                D.emit(f"# fz:{r.line} activation {' '.join(map(str, act))} of block {r.block}")
+                for q, a_on in zip(range(k, j), self.activate(act, ss)):
+                    got[q] = a_on
+                    self.conclude(low.rules[q], a_on[0], a_on[1], reads)
+            for q in range(k, j):
+                consume(q, low.rules[q], *got[q])
+            k = j
+
+    def conclude(self, r, s: str, on: Optional[str], reads) -> None:
+        """Rule r concludes its terms with degree s where `on` (None: always): each
+        term a condition reads joins its degree so far with the output's
+        aggregation (unbounded_sum for a TSK or Tsukamoto output without one),
+        from the first conclusion's (the reference's `_conclude`)."""
+        D, c = self.D, self.c
+        for k, cons in r.consequents:
+            key = (k, getattr(cons, "term", None))
+            if key not in reads or getattr(cons, "sign", 1.0) < 0:
+                continue
+            h = cons.strength if isinstance(cons, L.Fuzzy) else cons.hedges
+            w = T.hedges(h, D, s) if h else s
+            agg = self.low.outputs[k].aggregation or "unbounded_sum"
+            g = self.degrees.get(key)
+            if g is None:
+                v = w if on is None else D.tmp(f"({w} if {on} else {c(0.0)})", "dg")
+                self.degrees[key] = [v, "True" if on is None else on]
+                continue
+            g[0], g[1] = self._fold(g[0], g[1], w, agg, on, "dg")
 
     def join(self, groups: list, agg: str, s: str, cons, on: Optional[str]) -> None:
         """One more conclusion of an output with an `aggregation:` (the
@@ -436,14 +537,19 @@ class Generator:
             w0 = w if on is None else D.tmp(f"({w} if {on} else {c(0.0)})", "w")
             groups.append([key, w0, "True" if on is None else on, cons])
             return
-        both = D.name(T.norm("or", agg, D, g[1], w))
-        new = both if g[2] == "True" else D.tmp(f"({both} if {g[2]} else {w})", "w")
+        g[1], g[2] = self._fold(g[1], g[2], w, agg, on, "w")
+
+    def _fold(self, old: str, started: str, w: str, agg: str, on: Optional[str],
+              tag: str):
+        """(value, started) after joining strength w (where `on`, when given) into
+        a running `agg` of `old`, which counts only where `started`."""
+        D = self.D
+        both = D.name(T.norm("or", agg, D, old, w))
+        new = both if started == "True" else D.tmp(f"({both} if {started} else {w})", tag)
         if on is None:
-            g[2] = "True"
-        else:
-            new = D.tmp(f"({new} if {on} else {g[1]})", "w")
-            g[2] = g[2] if g[2] == "True" else D.tmp(f"({g[2]} or {on})", "on")
-        g[1] = new
+            return new, "True"
+        new = D.tmp(f"({new} if {on} else {old})", tag)
+        return new, started if started == "True" else D.tmp(f"({started} or {on})", "on")
 
     def tsukamoto_sum(self, acc: List[str], w: str, cons, on: Optional[str]) -> List[str]:
         """[num, den] after one Tsukamoto share of strength w (hedged): its
@@ -554,6 +660,20 @@ class Generator:
             v = b.tmp(f"({lo} if {v} < {lo} else ({hi} if {v} > {hi} else {v}))", "y")
         return v
 
+    def prev_slot(self, k: int) -> int:
+        """The aux slot of output k's value of the evaluation before, for formulas
+        that read it: prep fills it with NaN (fuzzylite's value before the first);
+        the Kernel's post-pass (hold_nb, every row) sets it."""
+        for kk, slot in self.prev:
+            if kk == k:
+                return slot
+        slot = self.aux(1)
+        o = self.low.outputs[k]
+        self.prep.emit(f"# fz:{o.line} {o.name}: its value of the evaluation before (none)")
+        self.prep.emit(f"aux[{slot}] = {self.c(math.nan)}")
+        self.prev.append((k, slot))
+        return slot
+
     def hold_slot(self, k: int, o: L.Output) -> int:
         """The aux slot of held output k's previous value: prep fills it with the
         default (each row then as the first); the Kernel's post-pass sets it."""
@@ -574,6 +694,8 @@ class Generator:
         if o.hold:
             prev = self.a(self.hold_slot(k, o))
             v = D.tmp(f"({prev} if ({den} == {c(0.0)} or {v} != {v}) else {v})", "y")
+        elif o.nan_default:  # `nan_default: yes`: a NaN value is the default too
+            v = D.tmp(f"({c(o.default)} if ({den} == {c(0.0)} or {v} != {v}) else {v})", "y")
         else:
             v = D.tmp(f"({c(o.default)} if {den} == {c(0.0)} else {v})", "y")
         self.out_local[k] = v
@@ -641,26 +763,53 @@ class Generator:
         self.prep.emit(f"dx{k} = ({c(hi)} - {c(lo)}) / {c(float(R))}")
         self.prep.emit(f"for g in range({R}):")
         self.prep.emit(f"    aux[{ybase} + g] = {c(lo)} + (g + {c(0.5)}) * dx{k}")
-        mus = [self.grid_mu(k, o, cons, R, ybase) for _, cons, _ in parts]
+        # a formula that reads more than x (inputs, outputs): its grid row by row
+        mus = [None if _reads_row(cons.mf) else self.grid_mu(k, o, cons, R, ybase)
+               for _, cons, _ in parts]
         f = self.body("            ")
         ws = [f.tmp(f"W[{row} + i]", "w") for row, _, _ in parts]
         g = self.body("                ")
-        vals = [g.name(T.norm("and", imp, g, w, f"aux[{mu} + g]"))
-                for w, mu, (_, _, imp) in zip(ws, mus, parts)]
+        env = self.row_env(f, [cons for (_, cons, _), mu in zip(parts, mus) if mu is None])
+        vals = [g.name(T.norm("and", imp, g, w, f"aux[{mu} + g]" if mu is not None
+                              else self.row_mu(g, cons, env)))
+                for w, mu, (_, cons, imp) in zip(ws, mus, parts)]
+        # memberships that may leave [0, 1] (formula, discrete degrees, a height > 1):
+        # the aggregate starts at 0, as the reference's (elsewhere the same as v0)
+        free = any(cons.mf.kind == "formula" or cons.mf.kind in T.ROW_KINDS or
+                   (cons.mf.height is not None and cons.mf.height > 1.0) for _, cons, _ in parts)
+        if free:
+            vals = [g.name(T.norm("or", o.aggregation, g, c(0.0), vals[0]))] + vals[1:]
         g.emit(f"agg[g] = {T.fold('or', o.aggregation, g, vals)}")
         d = o.defuzzify
         call = (f"defuzz_maxima(agg, grid, {R}, {_DEFUZZ_MODE[d]})" if d in _DEFUZZ_MODE
                 else f"defuzz_{d}(agg, grid, {R})")
         e = self.body("            ")
         e.emit(f"nan, zero = agg_flags(agg, {R})")
-        v = e.tmp(call, "y")
+        if d == "bisector":  # the total is the running sum's last (fuzzylite's, the reference's)
+            v = self.bisector(e, R)
+        else:
+            v = e.tmp(call, "y")
+        if free and d in ("smallest_of_maximum", "largest_of_maximum"):
+            # no positive maximum (an aggregate below 0): NaN, as the reference's
+            none = c(math.inf if d == "smallest_of_maximum" else -math.inf)
+            v = e.tmp(f"({c(math.nan)} if {v} == {none} else {v})", "y")
         v = e.tmp(f"({c(math.nan)} if nan else {v})", "y")
         v = self.finish(e, o, v)
         if o.hold:
             e.emit(f"out[lo + i, {k}] = (aux[{self.hold_slot(k, o)}] if (zero or {v} != {v}) "
                    f"else {v})")
+        elif o.nan_default:  # `nan_default: yes`: a NaN value is the default too
+            e.emit(f"out[lo + i, {k}] = ({c(o.default)} if (zero or {v} != {v}) else {v})")
         else:
             e.emit(f"out[lo + i, {k}] = ({c(o.default)} if zero else {v})")
+        if k in self.row_mamdani:  # one row i, called from loop D
+            lines = [f"# fz:{o.line} output {o.name}", "@_exact",
+                     f"def _mamdani_{k}(W, aux, out, lo, i):",
+                     f"    agg = np.empty({R}, _DT)", f"    grid = aux[{ybase}:{ybase + R}]"] + [
+                     ln[8:] for ln in f.lines] + [f"    for g in range({R}):"] + [
+                     ln[8:] for ln in g.lines] + [ln[8:] for ln in e.lines]
+            self.mamdani.append("\n".join(lines))
+            return
         lines = [f"# fz:{o.line} output {o.name}", "@_exact",
                  f"def _mamdani_{k}(W, aux, out, lo, m):",
                  f"    agg = np.empty({R}, _DT)", f"    grid = aux[{ybase}:{ybase + R}]",
@@ -668,6 +817,87 @@ class Generator:
                  f"        for g in range({R}):"] + [ln[4:] for ln in g.lines] + [
                  ln[4:] for ln in e.lines]
         self.mamdani.append("\n".join(lines))
+
+    def row_env(self, f: Body, fuzzies) -> dict:
+        """The row's values the formulas of `fuzzies` read, as locals of a Mamdani
+        function's row loop f: ("var", v) the variable, ("out", k) output k of this
+        row (computed before), ("prev", k) its value of the evaluation before."""
+        env: dict = {}
+
+        def walk(e):
+            if e[0] in ("var", "out", "prev") and e not in env:
+                src = {"var": lambda: f"W[{e[1] * CH} + i]",
+                       "out": lambda: f"out[lo + i, {e[1]}]",
+                       "prev": lambda: f"aux[{self.prev_slot(e[1])}]"}[e[0]]()
+                env[e] = f.tmp(src, "v")
+            elif e[0] == "neg":
+                walk(e[1])
+            elif e[0] == "bin":
+                walk(e[2])
+                walk(e[3])
+            elif e[0] == "call":
+                for a in e[2]:
+                    walk(a)
+        for fz in fuzzies:
+            walk(fz.mf.formula)
+        return env
+
+    def row_mu(self, g: Body, fz: L.Fuzzy, env: dict) -> str:
+        """A Mamdani formula term's membership (hedged) at grid point g of this row."""
+        key = ("rowmu", fz.mf, fz.hedges)
+        if key not in env:
+            if "x" not in env:
+                env["x"] = g.tmp("grid[g]", "y")
+            m = self.fexpr(g, fz.mf.formula, env)
+            env[key] = g.name(T.hedges(fz.hedges, g, g.name(m)))
+        return env[key]
+
+    def mamdani_in_d(self, k: int, o: L.Output, rows: Dict[tuple, int]) -> None:
+        """Mamdani output k computed in loop D for row i (outputs in declared order):
+        its function of one row is called there; the TSK and Tsukamoto outputs its
+        formulas read are stored first (the function reads them from out)."""
+        D = self.D
+        self.row_mamdani.append(k)
+        n = len(self.mamdani)
+        self.mamdani_output(k, o, rows)
+        if len(self.mamdani) == n:  # never defuzzified: its default (or held value)
+            self.row_mamdani.remove(k)
+            self.out_local[k] = D.tmp(next(v for kk, v in self.out_rows if kk == k), "y")
+            return
+        stored = set()
+        for r in self.low.rules:
+            for kk, cons in r.consequents:
+                if kk == k and cons.mf.formula is not None:
+                    for j in _outputs_read(cons.mf.formula):
+                        if j not in stored and self.low.outputs[j].kind != "mamdani":
+                            stored.add(j)
+                            D.emit(f"out[lo + i, {j}] = {self.out_local[j]}")
+        D.emit(f"_mamdani_{k}(W, aux, out, lo, i)")
+        self.out_local[k] = D.tmp(f"out[lo + i, {k}]", "y")
+
+    def bisector(self, e: Body, R: int) -> str:
+        """The bisector of agg, inline: the grid point whose running area over the
+        total (the running sum's last) is nearest 1/2, the mean of those on a tie."""
+        n = self.counter[0] = self.counter[0] + 1
+        tot, acc, best, s, cnt, d = (f"{x}{n}" for x in ("tot", "acc", "best", "bs", "bc", "bd"))
+        e.emit(f"{tot} = 0.0")
+        e.emit(f"for g in range({R}):")
+        e.emit(f"    {tot} += agg[g]")
+        e.emit(f"{acc} = 0.0")
+        e.emit(f"{best} = math.inf")
+        e.emit(f"{s} = 0.0")
+        e.emit(f"{cnt} = 0")
+        e.emit(f"for g in range({R}):")
+        e.emit(f"    {acc} += agg[g]")
+        e.emit(f"    {d} = abs({acc} / {tot} - 0.5)")
+        e.emit(f"    if {d} < {best}:")
+        e.emit(f"        {best} = {d}")
+        e.emit(f"        {s} = grid[g]")
+        e.emit(f"        {cnt} = 1")
+        e.emit(f"    elif {d} == {best}:")
+        e.emit(f"        {s} += grid[g]")
+        e.emit(f"        {cnt} += 1")
+        return e.tmp(f"{s} / {cnt}", "y")
 
     # ------------------------------------------------------------ assembly
     def generate(self) -> str:
@@ -699,7 +929,8 @@ class Generator:
         if self.out_rows:
             body += ["    for i in range(m):"] + [f"        out[lo + i, {k}] = {src}"
                                                     for k, src in self.out_rows]
-        body += [f"    _mamdani_{k}(W, aux, out, lo, m)" for k in self._mamdani_ids()]
+        body += [f"    _mamdani_{k}(W, aux, out, lo, m)" for k in self._mamdani_ids()
+                 if k not in self.row_mamdani]
         chunk = ["@_exact", "def serial_nb(X, theta, aux, out, W):",
                  '    """out (N, N_OUT) = outputs of the rows of X (N, N_IN) on this thread, in',
                  '    chunks of CH rows; W a workspace of N_W values."""',
@@ -727,11 +958,13 @@ class Generator:
             f"_Q_SQUARE = np.array({self.q_square!r}, dtype=np.int64).reshape(-1, 4)",
             f"_Q_ABS = np.array({self.q_abs!r}, dtype=np.int64).reshape(-1, 4)",
         ]
-        if self.hold:
-            head += [f"HOLD_OUT = np.array({[k for k, _ in self.hold]!r}, dtype=np.int64)",
-                     f"HOLD_AUX = np.array({[a for _, a in self.hold]!r}, dtype=np.int64)"]
+        if self.hold or self.prev:  # the state carried from row to row
+            state = self.hold + self.prev
+            head += [f"HOLD_OUT = np.array({[k for k, _ in state]!r}, dtype=np.int64)",
+                     f"HOLD_AUX = np.array({[a for _, a in state]!r}, dtype=np.int64)"]
         parts = ["\n".join(head), consts, "\n".join(prep), *self.mamdani, "\n".join(chunk),
-                 row_entry(self, self.pre.lines, body), DRIVERS + (HOLD_PASS if self.hold else "")]
+                 row_entry(self, self.pre.lines, body), DRIVERS + (
+                     PREV_PASS if self.prev else HOLD_PASS if self.hold else "")]
         return "\n\n\n".join(p for p in parts if p) + "\n"
 
     def _mamdani_ids(self) -> List[int]:
@@ -758,6 +991,55 @@ def hold_nb(X, theta, aux, out, W, state):
         for j in range(HOLD_OUT.shape[0]):
             state[j] = out[i, HOLD_OUT[j]]
 '''
+
+
+# a formula reads an output's value of the row before: every row again, in order
+PREV_PASS = HOLD_PASS.replace(
+    "        held = False\n", "        held = True  # a formula reads the row before's outputs\n")
+assert PREV_PASS != HOLD_PASS
+
+
+def _degree_keys(low: L.Lowered) -> set:
+    """(output index, term) of every output degree a rule's condition reads."""
+    out: set = set()
+
+    def walk(n):
+        if isinstance(n, L.Degree):
+            out.add((n.out, n.term))
+        elif isinstance(n, L.Not):
+            walk(n.operand)
+        elif isinstance(n, (L.And, L.Or)):
+            for x in n.operands:
+                walk(x)
+    for r in low.rules:
+        walk(r.cond)
+    return out
+
+
+def _outputs_read(e) -> List[int]:
+    """The outputs a formula reads as of this evaluation, ("out", k)."""
+    if e[0] == "out":
+        return [e[1]]
+    if e[0] == "neg":
+        return _outputs_read(e[1])
+    if e[0] == "bin":
+        return _outputs_read(e[2]) + _outputs_read(e[3])
+    if e[0] == "call":
+        return [k for a in e[2] for k in _outputs_read(a)]
+    return []
+
+
+def _reads_row(mf: L.MF) -> bool:
+    """A formula membership that reads more than x: a variable or an output."""
+    def walk(e):
+        if e[0] in ("var", "out", "prev"):
+            return True
+        if e[0] == "neg":
+            return walk(e[1])
+        if e[0] == "bin":
+            return walk(e[2]) or walk(e[3])
+        return e[0] == "call" and any(walk(a) for a in e[2])
+    return mf.kind == "formula" and mf.formula is not None and walk(mf.formula)
 
 
 def _reads_outputs(e) -> bool:

@@ -57,6 +57,16 @@ class Zero:
 
 
 @dataclass(frozen=True)
+class Degree:
+    """`y is [hedges] T` on a numeric output: the degree the rules before this one
+    concluded T with (docs/semantics.md, *Rules*), hedged."""
+
+    out: int
+    term: str
+    hedges: Tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
 class Not:
     operand: "Cond"
 
@@ -78,7 +88,7 @@ class Named:
     name: str
 
 
-Cond = Union[Atom, Zero, Not, And, Or, Named]
+Cond = Union[Atom, Zero, Degree, Not, And, Or, Named]
 
 # derived-input arithmetic: ("var", i) | ("num", v) | ("bin", op, a, b) | ("neg", a)
 # | ("call", name, (args...)); in formula terms also ("x",) (the term's own
@@ -134,6 +144,7 @@ class Fuzzy:
     mf: MF
     hedges: Tuple[str, ...] = ()  # applied to T's membership
     strength: Tuple[str, ...] = ()  # `hedges: strength`: applied to the rule's strength
+    term: Optional[str] = None  # T's name (a condition may read its degree)
 
 
 @dataclass(frozen=True)
@@ -169,6 +180,7 @@ class Output:
     aggregation: Optional[str] = None
     resolution: int = 200
     hold: bool = False  # `hold: yes`: NaN where no rule fires, filled from the previous row
+    nan_default: bool = False  # `nan_default: yes`: a NaN value is the default too
 
 
 @dataclass(frozen=True)
@@ -224,9 +236,11 @@ class _Lowerer:
         except KeyError:  # a number the parameter table does not know: a bug of ours
             raise err(f"internal: a number on line {_line(num)} is not a parameter slot")
 
-    def mf(self, term: ir.Term) -> MF:
+    def mf(self, term: ir.Term, before=()) -> MF:
+        """`before`: the outputs a formula reads as of this evaluation (a Mamdani
+        output's: those declared before its own); any other its value before."""
         if term.kind == "formula":
-            return MF("formula", (), _line(term), self.arith(term.formula, formula=True))
+            return MF("formula", (), _line(term), self.arith(term.formula, True, before))
         h = None if term.height is None else float(term.height.value)
         return MF(term.kind, tuple(self.param(a) for a in term.args), _line(term), None, h)
 
@@ -242,7 +256,9 @@ class _Lowerer:
                 out.append(Var(name, clip, self.arith(v.derived.expr), _line(v.derived)))
         return tuple(out)
 
-    def arith(self, e, formula: bool = False) -> Expr:
+    def arith(self, e, formula: bool = False, before=None) -> Expr:
+        """`before`: in a formula, the outputs computed before it (None: all); it
+        reads any other's value of the evaluation before, ("prev", k)."""
         e = ir.strip_parens(e)
         if isinstance(e, ir.Lit):
             return ("num", float(e.value.value))
@@ -250,19 +266,21 @@ class _Lowerer:
             if formula and e.name == "x":
                 return ("x",)
             if formula and e.name in self.system.output_names:
-                return ("out", list(self.system.output_names).index(e.name))
+                k = list(self.system.output_names).index(e.name)
+                return ("out", k) if before is None or e.name in before else ("prev", k)
             if e.name not in self.var_index:
                 raise err(f"'{e.name}' is not a number here", e.span)
             return ("var", self.var_index[e.name])
         if isinstance(e, ir.BinOp):
-            return ("bin", e.op, self.arith(e.left, formula), self.arith(e.right, formula))
+            return ("bin", e.op, self.arith(e.left, formula, before),
+                    self.arith(e.right, formula, before))
         if isinstance(e, ir.Neg):
-            return ("neg", self.arith(e.operand, formula))
+            return ("neg", self.arith(e.operand, formula, before))
         if isinstance(e, ir.Call):
             f, arity = FUNCTIONS.get(e.func, (None, -1))
             if f is None or (arity is None and not e.args) or (arity not in (None, len(e.args))):
                 raise err(f"bad call of '{e.func}'", e.span)
-            return ("call", e.func, tuple(self.arith(a, formula) for a in e.args))
+            return ("call", e.func, tuple(self.arith(a, formula, before) for a in e.args))
         raise err("a derived input is arithmetic, not a condition", getattr(e, "span", None))
 
     # ------------------------------------------------------------ conditions
@@ -274,6 +292,13 @@ class _Lowerer:
             out = self.t.outputs.get(name) if var is None else None
             if out is not None and not out.enabled and e.term in out.terms:
                 return Zero()  # a disabled output: 0, hedges and all (fuzzylite)
+            if out is not None and out.kind != "class" and e.term in out.terms:
+                for h in e.hedges:
+                    if h not in HEDGES:
+                        raise err(f"unknown hedge '{h}'", e.span)
+                if stack:
+                    raise err(f"a named condition cannot read output '{name}'", e.span)
+                return Degree(list(self.t.outputs).index(name), e.term, tuple(e.hedges))
             if var is None or e.term not in var.terms:
                 raise err(f"'{name}' has no term '{e.term}'", e.span)
             for h in e.hedges:
@@ -343,18 +368,20 @@ class _Lowerer:
                           f"coefficients", t.span)
             return k, TermValue(t.kind, tuple(self.param(a) for a in t.args), sign,
                                 tuple(c.hedges),
-                                self.arith(t.formula, True) if t.kind == "formula" else None,
+                                self.arith(t.formula, True, names[:k]) if t.kind == "formula"
+                                else None,
                                 c.term, None if t.kind in OUTPUT_ONLY or t.kind == "formula"
                                 else self.mf(t))
+        mf = self.mf(t, names[:k])
         if self.t.hedges == "strength":
-            return k, Fuzzy(self.mf(t), (), tuple(c.hedges))
-        return k, Fuzzy(self.mf(t), tuple(c.hedges))
+            return k, Fuzzy(mf, (), tuple(c.hedges), c.term)
+        return k, Fuzzy(mf, tuple(c.hedges), (), c.term)
 
     def lower(self) -> Lowered:
         s, t = self.system, self.t
         outputs = tuple(
             Output(o.name, o.kind, o.range, o.clip, o.default, o.classes, _line(o.decl),
-                   o.defuzzify, o.aggregation, o.resolution, o.hold)
+                   o.defuzzify, o.aggregation, o.resolution, o.hold, o.nan_default)
             for o in t.outputs.values())
         rules = []
         for r in expand_rules(s):

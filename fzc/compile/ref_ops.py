@@ -209,9 +209,11 @@ def _centroid(y, agg):
 
 
 def _bisector(y, agg):
-    """The grid point whose running area (as a fraction of the whole) is nearest
-    one half; the mean of those points on a tie (fuzzylite 8's Bisector)."""
-    frac = np.cumsum(agg, axis=1) / np.sum(agg, axis=1, keepdims=True)
+    """The grid point whose running area (as a fraction of the whole: the running
+    sum's last, added in grid order) is nearest one half; the mean of those points
+    on a tie (fuzzylite 8's Bisector)."""
+    area = np.cumsum(agg, axis=1)
+    frac = area / area[:, -1:]
     dist = np.abs(frac - 0.5)
     best = dist == np.min(dist, axis=1, keepdims=True)
     return np.sum(np.where(best, y, 0.0), axis=1) / np.sum(best, axis=1)
@@ -227,11 +229,14 @@ def _mean_of_maximum(y, agg):
 
 
 def _smallest_of_maximum(y, agg):
-    return np.min(np.where(_maxima(agg), y, np.inf), axis=1)
+    """NaN where no point is a positive maximum (an aggregate below 0: fuzzylite's)."""
+    best = _maxima(agg)
+    return np.where(best.any(axis=1), np.min(np.where(best, y, np.inf), axis=1), np.nan)
 
 
 def _largest_of_maximum(y, agg):
-    return np.max(np.where(_maxima(agg), y, -np.inf), axis=1)
+    best = _maxima(agg)
+    return np.where(best.any(axis=1), np.max(np.where(best, y, -np.inf), axis=1), np.nan)
 
 
 # defuzzify(y, agg): y the (R,) grid, agg the (N, R) aggregate -> (N,). Rows

@@ -78,6 +78,7 @@ class Output:
     resolution: int = 200
     hold: bool = False  # `hold: yes`: where no rule fires (or NaN), the previous value
     enabled: bool = True  # `enabled: no`: never computed, NaN (no default, no hold)
+    nan_default: bool = False  # `nan_default: yes`: a NaN value is the default too
 
 
 def _setting(settings, key):
@@ -259,11 +260,15 @@ class Tables:
             if hold and okind == "class":
                 raise err("'hold' is for numeric outputs", hold_s.span)
             on = _yes_no(_setting(o.settings, "enabled"), True)
+            nan_s = _setting(o.settings, "nan_default")
+            nan_default = _yes_no(nan_s, False)
+            if nan_default and okind == "class":
+                raise err("'nan_default' is for numeric outputs", nan_s.span)
             if not on:  # fuzzylite leaves a disabled output's value as it is: NaN
                 default, hold = math.nan, False
             self.outputs[o.name] = Output(o.name, okind, rng, table, tuple(o.classes), default,
                                           clip and rng is not None, o, defuzzify, aggregation,
-                                          resolution, hold, on)
+                                          resolution, hold, on, nan_default)
 
 
 def output_kind(defuzzify: str) -> str:

@@ -14,8 +14,13 @@ Order of evaluation for a batch:
 2. derived inputs, in declaration order, from the (clipped) inputs;
 3. each rule's firing strength: its condition (norms, hedges, named
    conditions) times its weight; blocks and mirrors resolve their aliases;
-4. each output from the rules that conclude it (TSK weighted average/sum,
-   Mamdani aggregate and defuzzify, classify winner/weighted), `default` where
+   where a condition reads an output's degree (`y is T`), rule after rule in
+   fuzzylite's order, each concluding its terms' degrees for the next
+   (`_in_order`, docs/semantics.md *Conditions on outputs*);
+4. each output, in declared order (a formula reads those computed before it
+   as of this evaluation), from the rules that conclude it (TSK weighted
+   average/sum, Mamdani aggregate and defuzzify, a Mamdani formula term that
+   reads more than x on the grid row by row, classify winner/weighted), `default` where
    nothing fires, then clipped to the output range (`clip: yes`, the default).
 5. an output with `hold: yes`: NaN where it would be its default (nothing
    fires) or NaN, then the value it took last: with held outputs `batch`
@@ -51,6 +56,8 @@ class _Batch:
         self.conditions = {}      # named condition -> (N,)
         self.outputs = {}         # outputs computed so far (formula terms read them)
         self.off = None           # (N, rules): rules a block's activation leaves out
+        self.degrees = {}         # (output, term) -> (degree, concluded) so far (*Rules*)
+        self.prev = {}            # outputs formulas read as of the evaluation before
 
 
 class Reference:
@@ -68,6 +75,11 @@ class Reference:
         self._implication = AND_NORMS[t.implication]
         self._aggregation = OR_NORMS[t.aggregation]
         self._check_consequents()
+        # rules whose conditions read an output's degree are evaluated in order
+        self.reads_degrees = any(_reads_degree(r.rule.condition, r, self.tables)
+                                 for r in self.rules)
+        # outputs that formulas read before they are computed: the evaluation before's
+        self.previous = _read_before(t, self.outputs)
         # resolve every name, term and function once, on a dummy row, so a bad
         # system fails here rather than on first use
         self._evaluate(np.zeros((1, len(self.inputs))), every_condition=True)
@@ -75,12 +87,17 @@ class Reference:
     # ------------------------------------------------------------ public
     @property
     def holds(self) -> bool:
-        """True when an output says `hold: yes` (rows then depend on the rows before)."""
-        return any(o.hold for o in self.tables.outputs.values())
+        """True when an output says `hold: yes`, or a formula reads an output's value
+        of the evaluation before (rows then depend on the rows before)."""
+        return any(o.hold for o in self.tables.outputs.values()) or bool(self.previous)
 
     def initial_state(self) -> dict:
-        """The held outputs' values before the first row: their defaults."""
-        return {o.name: o.default for o in self.tables.outputs.values() if o.hold}
+        """The held outputs' values before the first row: their defaults; and
+        ("prev", name) of each output a formula reads as of the evaluation before:
+        NaN (fuzzylite's value of an output not computed yet)."""
+        state = {o.name: o.default for o in self.tables.outputs.values() if o.hold}
+        state.update({("prev", n): np.nan for n in self.previous})
+        return state
 
     def batch(self, X, state=None) -> np.ndarray:
         """(N, n_inputs) -> (N, n_outputs). With held outputs the rows are
@@ -98,6 +115,8 @@ class Reference:
             for j, name in enumerate(self.outputs):
                 if name in state:
                     state[name] = float(Y[i, j])
+                if ("prev", name) in state:
+                    state[("prev", name)] = float(Y[i, j])
         return Y
 
     def __call__(self, x) -> np.ndarray:
@@ -157,15 +176,19 @@ class Reference:
             raise ValueError(f"expected an (N, {len(self.inputs)}) array, got shape {X.shape}")
         with np.errstate(all="ignore"):
             b = self._variables(X)
+            start = self.initial_state() if prev is None else prev
+            b.prev = {n: np.full(b.n, start[("prev", n)]) for n in self.previous}
             if every_condition:
                 for name in self.tables.conditions:
                     self._named(name, b, ())
             W = np.empty((X.shape[0], len(self.rules)))
-            for k, r in enumerate(self.rules):
-                w = 1.0 if r.rule.weight is None else float(r.rule.weight.value)
-                W[:, k] = self._condition(r.rule.condition, r, b, ()) * w
-            if any(r.activation is not None for r in self.rules):
-                W, b.off = activate(self.rules, W)
+            if self.reads_degrees:
+                b.off = self._in_order(W, b)
+            else:
+                for k, r in enumerate(self.rules):
+                    W[:, k] = self._degree(k, b)
+                if any(r.activation is not None for r in self.rules):
+                    W, b.off = activate(self.rules, W)
             Y = np.empty((X.shape[0], len(self.outputs)))
             prev = self.initial_state() if prev is None else prev
             for j, name in enumerate(self.outputs):
@@ -173,8 +196,82 @@ class Reference:
                 Y[:, j] = self._output(o, W, b)
                 if o.hold:  # `hold: yes`: held where nothing fired (NaN below) or NaN
                     Y[:, j] = np.where(np.isnan(Y[:, j]), prev[name], Y[:, j])
+                elif o.nan_default:  # `nan_default: yes`: a NaN value is the default too
+                    Y[:, j] = np.where(np.isnan(Y[:, j]), o.default, Y[:, j])
                 b.outputs[name] = Y[:, j]
         return W, Y
+
+    def _degree(self, k, b):
+        """Rule k's degree: its condition times its weight."""
+        r = self.rules[k]
+        w = 1.0 if r.rule.weight is None else float(r.rule.weight.value)
+        return self._condition(r.rule.condition, r, b, ()) * w
+
+    def _in_order(self, W, b):
+        """Every rule's degree into W (N, R), in fuzzylite's order, for rules whose
+        conditions read an output's degree (`y is T`, docs/semantics.md *Rules*):
+        block after block; in a block with no activation, `first`, `threshold`
+        (rule order) or `last` (backwards) each rule is concluded (activated or
+        not) before the next one is read; with `highest`, `lowest`,
+        `proportional` every rule of the block is read first. Returns where the
+        activations leave rules out (None: no activation)."""
+        rules = self.rules
+        off = np.zeros(W.shape, dtype=bool) if any(
+            r.activation is not None for r in rules) else None
+        k = 0
+        while k < len(rules):
+            j = k
+            while j < len(rules) and rules[j].block == rules[k].block:
+                j += 1
+            act = rules[k].activation
+            if act is None:
+                for c in range(k, j):
+                    W[:, c] = self._degree(c, b)
+                    self._conclude(c, W[:, c], None, b)
+            elif act[0] in ("first", "last", "threshold"):
+                name, n, cmp, thr = act
+                count = np.zeros(b.n)
+                for c in (range(k, j) if name != "last" else reversed(range(k, j))):
+                    d = self._degree(c, b)
+                    if name == "threshold":
+                        on = _COMPARE[cmp](d, thr)
+                    else:
+                        on = (count < n) & (d > 0.0) & (d >= thr)
+                        count = count + on
+                    W[:, c] = np.where(on, d, 0.0)
+                    off[:, c] = ~on
+                    self._conclude(c, W[:, c], on, b)
+            else:
+                for c in range(k, j):
+                    W[:, c] = self._degree(c, b)
+                W[:, k:j], off[:, k:j] = activate(rules[k:j], W[:, k:j])
+                for c in range(k, j):
+                    self._conclude(c, W[:, c], ~off[:, c], b)
+            k = j
+        return off
+
+    def _conclude(self, k, w, on, b):
+        """Rule k concludes its terms with degree w where `on` (None: every row):
+        each `y is T` of a numeric output (a mirror's negated ones apart) joins
+        T's degree so far with the output's aggregation (a TSK or Tsukamoto
+        output without one: unbounded_sum), from the first conclusion's degree
+        (fuzzylite's grouped activation degree). The degree is the rule's,
+        hedged as the conclusion hedges it (TSK, Tsukamoto, `hedges: strength`)."""
+        r = self.rules[k]
+        for c in r.rule.consequents:
+            o = self.tables.outputs[c.output]
+            if not isinstance(c, ir.IsTerm) or o.kind == "class" or c.output in r.negate:
+                continue
+            hedged = o.kind != "mamdani" or self.tables.hedges == "strength"
+            d = apply_hedges(c.hedges, w) if hedged else w
+            on_ = np.ones(b.n, dtype=bool) if on is None else on
+            key = (c.output, c.term)
+            if key not in b.degrees:
+                b.degrees[key] = (np.where(on_, d, 0.0), on_)
+                continue
+            v, seen = b.degrees[key]
+            both = OR_NORMS[o.aggregation or "unbounded_sum"](v, d)
+            b.degrees[key] = (np.where(on_, np.where(seen, both, d), v), seen | on_)
 
     def _variables(self, X) -> _Batch:
         t = self.tables
@@ -242,6 +339,13 @@ class Reference:
             out = self.tables.outputs.get(name) if var is None else None
             if out is not None and not out.enabled:  # a disabled output: 0, as fuzzylite
                 return np.zeros(b.n)
+            if out is not None and out.kind != "class" and e.term in out.terms:
+                # the degree the rules concluded before this one gave `out is T`
+                if rule is None:
+                    raise err(f"a named condition cannot read output '{name}': its degree "
+                              f"is the rules' before the one that reads it", e.span)
+                got = b.degrees.get((name, e.term))
+                return apply_hedges(self._hedges(e), np.zeros(b.n) if got is None else got[0])
             return apply_hedges(self._hedges(e), self._membership(name, e, b))
         if isinstance(e, ir.Not):
             return 1.0 - self._condition(e.operand, rule, b, stack)
@@ -293,8 +397,8 @@ class Reference:
         key = (name, e.term)
         if key not in b.memberships:
             x = b.values[name]
-            if term.kind == "formula":
-                b.memberships[key] = self._formula(term, {**b.values, "x": x}, x)
+            if term.kind == "formula":  # outputs: the evaluation before's values
+                b.memberships[key] = self._formula(term, {**b.prev, **b.values, "x": x}, x)
             else:
                 b.memberships[key] = _mu(term, x)
         return b.memberships[key]
@@ -319,7 +423,7 @@ class Reference:
         if o.kind == "tsukamoto":
             return self._tsukamoto(o, W, b.off)
         if o.kind == "mamdani":
-            return self._mamdani(o, W)
+            return self._mamdani(o, W, b)
         return self._classify(o, W)
 
     @staticmethod
@@ -400,7 +504,7 @@ class Reference:
         else:
             t = o.terms[c.term]
             if t.kind == "formula":  # x: the share's strength
-                z = self._formula(t, {**b.values, **b.outputs,
+                z = self._formula(t, {**b.prev, **b.values, **b.outputs,
                                       **({} if w is None else {"x": w})})
             elif t.kind == "constant":
                 z = np.full(b.n, float(t.args[0].value))
@@ -413,7 +517,7 @@ class Reference:
                     raise err(f"output '{o.name}', term '{t.name}': {e}", t.span)
         return -z if o.name in r.negate else z
 
-    def _mamdani(self, o, W):
+    def _mamdani(self, o, W, b):
         lo, hi = o.range
         if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
             # an infinite or one-point range: never defuzzified (fuzzylite's NaN), the default
@@ -426,20 +530,36 @@ class Reference:
         aggregation = OR_NORMS[o.aggregation]
         for k, r, c in self._concluding(o.name):
             t = o.terms[c.term]
-            mu = self._formula(t, {"x": y}, y) if t.kind == "formula" else _mu(t, y)
+            if t.kind == "formula" and set(ir.names_in(t.formula)) - {"x"}:
+                mu = self._row_grid(t, y, b)  # (N, R): it reads the row's values
+            else:
+                mu = self._formula(t, {"x": y}, y) if t.kind == "formula" else _mu(t, y)
             w = W[:, k]
             if self.tables.hedges == "strength":  # `hedges: strength`: on the rule's degree
                 w, m = apply_hedges(c.hedges, w), mu
             else:
                 m = apply_hedges(c.hedges, mu)
             imp = AND_NORMS[r.norm("implication", self.tables.implication)]
-            part = imp(w[:, None], m[None, :])
-            agg = part if agg is None else aggregation(agg, part)
+            part = imp(w[:, None], m if m.ndim == 2 else m[None, :])
+            # the aggregate starts at 0 (fuzzylite's): the same as the first part
+            # where it lies in [0, 1], not where a formula, a height > 1 or a
+            # discrete degree leaves it (max(0, -inf) = 0, bounded_sum(0, 2) = 1)
+            agg = aggregation(np.zeros_like(part) if agg is None else agg, part)
         if agg is None:
             return np.full(W.shape[0], _default(o))
         value = DEFUZZIFIERS[o.defuzzify](y, agg)
         value = np.where(np.isnan(agg).any(axis=1), np.nan, value)
         return self._finish(o, value, np.all(agg == 0.0, axis=1))
+
+    def _row_grid(self, t, y, b):
+        """A Mamdani output's formula term that reads more than x, on the grid y
+        (R,) for each row (N, R): x the grid point, the inputs and derived inputs
+        the row's, an output declared before its own its value of this
+        evaluation, its own and later ones their values of the evaluation before."""
+        R = len(y)
+        env = {n: np.repeat(v, R) for n, v in {**b.prev, **b.values, **b.outputs}.items()}
+        env["x"] = np.tile(y, b.n)
+        return self._formula(t, env, env["x"]).reshape(b.n, R)
 
     def _classify(self, o, W):
         K = len(o.classes)
@@ -510,6 +630,38 @@ def activate(rules, W):
             off[:, k:j] = ~on
         k = j
     return W, off
+
+
+def _read_before(tables, outputs) -> tuple:
+    """The outputs a formula reads before they are computed, in output order: any
+    an input's (domain's, derived input's) formula reads, and those a TSK or
+    Mamdani output's formula reads that are its own or declared after it
+    (fuzzylite's Function reads their values of the evaluation before)."""
+    read = set()
+    for v in tables.vars.values():
+        for t in v.terms.values():
+            if t.kind == "formula" and t.formula is not None:
+                read |= {n for n in ir.names_in(t.formula) if n in outputs}
+    for j, name in enumerate(outputs):
+        for t in tables.outputs[name].terms.values():
+            if t.kind == "formula" and t.formula is not None and \
+                    tables.outputs[name].kind in ("tsk", "mamdani"):
+                read |= {n for n in ir.names_in(t.formula) if n in outputs[j:]}
+    return tuple(n for n in outputs if n in read)
+
+
+def _reads_degree(e, r, tables) -> bool:
+    """True when condition e (of expanded rule r) reads an enabled numeric output's
+    degree, `y is T` (directly: a named condition may not)."""
+    e = ir.strip_parens(e)
+    if isinstance(e, ir.Is):
+        o = tables.outputs.get(r.resolve(e.var))
+        return o is not None and o.enabled and o.kind != "class"
+    if isinstance(e, ir.Not):
+        return _reads_degree(e.operand, r, tables)
+    if isinstance(e, (ir.And, ir.Or)):
+        return any(_reads_degree(x, r, tables) for x in e.operands)
+    return False
 
 
 def _default(o) -> float:

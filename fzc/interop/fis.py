@@ -27,7 +27,8 @@ from typing import Dict, List, Optional, Tuple
 from ..errors import FzError, SourceMap
 from ..numbers import format_number
 from . import model as m
-from .from_ir import Dropped, _ops, origin_span, unsupported_activation, variable_limits
+from .from_ir import (Dropped, _ops, _props, origin_span, unsupported_activation,
+                      variable_limits)
 from .model import Pos
 from .rules import RuleSyntaxError, parse_number, parse_rule
 
@@ -401,8 +402,13 @@ def limits(eng: m.Engine) -> List[Dropped]:
             out.append(Dropped(f"the block name '{b.name}' (FIS has one list of rules; "
                                f"the rules are kept)", span(b), False))
         keep = []
+        outs = {v.name for v in eng.outputs}
         for r in b.rules:
-            if _rule_codes(eng, r) is None:
+            read = next((p.var for p in _props(r.antecedent) if p.var in outs), None)
+            if read is not None:  # fuzzylite's reading of a condition on an output
+                out.append(Dropped(f"rule {r.label}: its condition reads the output "
+                                   f"'{read}' (a FIS rule's conditions test inputs)", span(r)))
+            elif _rule_codes(eng, r) is None:
                 out.append(Dropped(f"rule {r.label}: a FIS rule joins at most one term per "
                                    f"input with one connector, and one term per output "
                                    f"without hedges",

@@ -141,10 +141,11 @@ class Builder:
             mv.weighted_type = "TakagiSugeno"
         if t.kind != "mamdani" and t.aggregation is not None:  # joins a term's activations
             mv.aggregation = FL_SNORM[t.aggregation]
-        mv.terms = [self.term(x, t.range) for x in t.terms.values()]
+        mv.terms = [self.term(x, t.range, t.kind == "mamdani") for x in t.terms.values()]
         return mv
 
-    def term(self, t: ir.Term, rng) -> m.Term:
+    def term(self, t: ir.Term, rng, axis: bool = False) -> m.Term:
+        """`axis`: a Mamdani output's term, a membership on its axis."""
         if t.kind == "formula":
             from .formula import names_in, write_formula
             bad = [n for n in names_in(t.formula) if n in self.derived]
@@ -158,7 +159,11 @@ class Builder:
             if isinstance(e, ir.Lit):  # a number: fuzzylite's Constant (its value at every x;
                 # pyfuzzylite's Function of no x gives one number, not one per point)
                 return m.Term(t.name, "Constant", [sign * float(e.value.value)])
-            return m.Term(t.name, "Function", [], formula=write_formula(t.formula))
+            text = write_formula(t.formula)
+            if axis and "x" not in names_in(t.formula):  # reads the row's values, not x:
+                # pyfuzzylite's Function of no x gives one number, not one per point
+                text = f"({text}) + (0 * x)"
+            return m.Term(t.name, "Function", [], formula=text)
         args = [float(a.value) for a in t.args]
         h = 1.0 if t.height is None else float(t.height.value)
         if t.kind == "gauss":
@@ -184,6 +189,7 @@ class Builder:
             try:
                 cond = self.node(r.rule.condition, r, 0)
                 groups = self.consequents(r)
+                self._split_reads(r, cond, groups)
             except _Skip:
                 continue
             weight = None if r.rule.weight is None else float(r.rule.weight.value)
@@ -204,6 +210,23 @@ class Builder:
                 current.rules.append(m.Rule(cond if k == 0 else copy.deepcopy(cond), props,
                                             weight, label=r.label if k == 0 else f"{base}_{k + 1}",
                                             origin=r.rule))
+
+    def _split_reads(self, r: ExpandedRule, cond: m.Node, groups) -> None:
+        """A rule written as several (its conclusions' hedges do not nest) whose
+        condition reads a degree one of the first ones concludes: the later
+        ones would read it after those (fuzzylite's order), not before."""
+        if len(groups) < 2:
+            return
+        on = {n for n, o in self.t.outputs.items() if o.enabled}
+        reads = {(p.var, p.term) for p in _props(cond) if p.var in on}
+        early = sorted({f"{p.var} is {p.term}" for g in groups[:-1] for p in g
+                        if (p.var, p.term) in reads})
+        if early:
+            self.drop(f"rule {r.label}: its conclusions are written as rules of their own "
+                      f"(their hedges do not nest), and its condition reads "
+                      f"'{early[0]}', which the first of them concludes (the others "
+                      f"would read it after that)", r.rule)
+            raise _Skip()
 
     def _block_node(self, name):
         return next((b for b in self.system.blocks if b.name == name), None)
@@ -342,6 +365,17 @@ class Builder:
             t = m.Term(name, "Constant", [0.0 + sign * const])
         self.extra_terms.setdefault(c.output, []).append(t)
         return name
+
+
+def _props(n: m.Node) -> List[m.Prop]:
+    """The propositions of a condition, in order."""
+    if isinstance(n, m.Prop):
+        return [n]
+    if isinstance(n, m.Op):
+        return _props(n.left) + _props(n.right)
+    if isinstance(n, (m.Not, m.Group)):
+        return _props(n.operand if isinstance(n, m.Not) else n.inner)
+    return []
 
 
 _FL_CMP = {"lt": "<", "le": "<=", "eq": "==", "ne": "!=", "ge": ">=", "gt": ">"}

@@ -18,8 +18,8 @@ from .. import ir
 from ..errors import Diagnostic, FzError, SourceMap
 from ..format import format_file, format_text
 from . import model as m
-from .to_ir import (Problems, check_name, convert_input, convert_output, system_kind,
-                    system_settings)
+from .to_ir import (Problems, check_name, check_outside_norms, convert_input, convert_output,
+                    system_kind, system_settings)
 from .to_ir_rules import RuleConverter, Uses
 
 FORMATS = ("fll", "fis", "fcl")
@@ -84,6 +84,7 @@ def engine_to_system(eng: m.Engine, smap: SourceMap):
         seen[v.name] = v
         check_name(p, v.name, v.pos, "variable")
     kind, order, kinds = system_kind(p, eng)
+    check_outside_norms(p, eng, kinds)
     uses = Uses.of(eng, kinds)
     n = len(eng.inputs)
     own = {}
@@ -91,17 +92,24 @@ def engine_to_system(eng: m.Engine, smap: SourceMap):
     settings = system_settings(p, eng, kind, uses, kinds, own, norms)
     decls = []
     inputs = tuple(v.name for v in eng.inputs)
-    earlier: list = []  # TSK and Tsukamoto outputs declared so far (formulas may read them)
-    for v in sorted(eng.inputs + eng.outputs, key=lambda v: (v.pos.line, v.pos.col)):
-        names = (inputs, tuple(earlier))
+    earlier: list = []  # the outputs declared so far (an output's formulas read them)
+    ordered = sorted(eng.inputs + eng.outputs, key=lambda v: (v.pos.line, v.pos.col))
+    outs = [v.name for v in ordered if v.role == "output"]
+    for v in ordered:
+        # an input's formula may read every output (the evaluation before's values), an
+        # output's the outputs before it (this evaluation's) and from its own on (before)
+        names = (inputs, tuple(outs) if v.role == "input" else
+                 tuple(earlier) + tuple(outs[outs.index(v.name):]))
         d = (convert_input(p, v, n, names) if v.role == "input"
              else convert_output(p, v, kinds.get(v.name) or kind, n, tuple(own.get(v.name, ())),
                                  names))
-        if v.role == "output" and kinds.get(v.name) in ("tsk", "tsukamoto"):
+        if v.role == "output":
             earlier.append(v.name)
         if d is not None:
             decls.append(d)
     rc = RuleConverter(p, eng, set(seen) | {name}, kinds, norms)
+    rc.system_or = next((s.value for s in settings if s.key == "or"), "max")
+    rc.or_free = not uses.blocks_using["disjunction"]
     rules = rc.blocks()
     if rc.strength_hedges:  # fuzzylite hedges a conclusion's degree, not its term
         settings = list(settings) + [ir.Setting("hedges", "strength")]

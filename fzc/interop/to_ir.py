@@ -25,6 +25,13 @@ Decisions (each keeps fuzzylite's results):
   concluded twice; for a TSK output `none`/`UnboundedSum` is the per-rule sum
   `.fz` computes without one (a Tsukamoto point of the sum is not).
 - Tsukamoto with WeightedSum is `defuzzify: tsukamoto_sum`.
+- fuzzylite replaces a NaN value by the output's default: an output whose terms
+  can make its value NaN for numbers (a Function; an infinite Constant or Linear
+  value; on a Mamdani output a Constant outside [0, 1]) says `nan_default: yes`
+  where its default is a number.
+- An Automatic weighted defuzzifier has the type fuzzylite infers from the terms
+  the rules conclude: membership functions not all monotonic ("inverse
+  Tsukamoto") conclude z = T(w), `.fz`'s membership terms on a TSK output.
 """
 
 from __future__ import annotations
@@ -85,8 +92,16 @@ def check_name(p: Problems, name: str, pos: Pos, what: str) -> bool:
 # ---------------------------------------------------------------- kind
 
 
-def output_kind(p: Problems, o: m.Variable) -> Optional[str]:
-    """"mamdani" or "tsk" for one output (None after an error)."""
+def _weighted_type(kind: str) -> str:
+    """fuzzylite's WeightedDefuzzifier.infer_type of one term kind."""
+    if kind in ("Constant", "Linear", "Function"):
+        return "TakagiSugeno"
+    return "Tsukamoto" if kind in MONOTONIC else "Automatic"  # Automatic: inverse Tsukamoto
+
+
+def output_kind(p: Problems, o: m.Variable, concluded=None) -> Optional[str]:
+    """"mamdani", "tsk" or "tsukamoto" for one output (None after an error).
+    `concluded`: the names of its terms that rules of enabled blocks conclude."""
     d = o.defuzzifier
     if d is None:
         p.error(f"output '{o.name}' has no defuzzifier", o.at("defuzzifier"))
@@ -99,15 +114,23 @@ def output_kind(p: Problems, o: m.Variable) -> Optional[str]:
     kinds = {t.kind for t in o.terms}
     wtype = o.weighted_type or "Automatic"
     if wtype == "Automatic":
-        if kinds <= {"Constant", "Linear", "Function"}:
-            wtype = "TakagiSugeno"
-        elif kinds <= MONOTONIC:
-            wtype = "Tsukamoto"
-        else:
-            p.missing(f"output '{o.name}': a weighted defuzzifier over membership functions "
-                      f"that are not all monotonic (fuzzylite's inverse Tsukamoto)",
-                      o.at("defuzzifier"))
+        # fuzzylite infers the type from the terms the rules conclude (every rule
+        # of an enabled block is triggered, whatever its degree): one type, or a
+        # TypeError; membership functions that are not all monotonic are its
+        # "inverse Tsukamoto", z = T(w), `.fz`'s membership terms on a TSK output
+        last = {t.name: t.kind for t in o.terms}
+        used = {last[n] for n in (concluded or ()) if n in last}
+        types = {_weighted_type(k) for k in used or kinds}
+        if not used and len(types) > 1:  # nothing concludes it: any type will do
+            types = {"TakagiSugeno"}
+        if len(types) > 1:
+            p.error(f"output '{o.name}': its weighted defuzzifier's type is Automatic, and "
+                    f"its rules conclude terms of several types ("
+                    f"{', '.join(sorted(used))}): fuzzylite cannot infer one (a TypeError "
+                    f"when it evaluates the engine)", o.at("defuzzifier"),
+                    hint="say TakagiSugeno or Tsukamoto after the defuzzifier")
             return None
+        wtype = types.pop() if types else "TakagiSugeno"
     if wtype == "Tsukamoto":
         bad = [t for t in o.terms if t.kind not in MONOTONIC]
         for t in bad:
@@ -120,7 +143,12 @@ def output_kind(p: Problems, o: m.Variable) -> Optional[str]:
 
 
 def system_kind(p: Problems, eng: m.Engine) -> Tuple[str, Optional[int], Dict[str, str]]:
-    kinds = {o.name: output_kind(p, o) for o in eng.outputs}
+    concluded: Dict[str, set] = {}
+    for b in eng.blocks:
+        for r in (b.rules if b.enabled else ()):
+            for c in r.consequents:
+                concluded.setdefault(c.var, set()).add(c.term)
+    kinds = {o.name: output_kind(p, o, concluded.get(o.name, ())) for o in eng.outputs}
     seen = {k for k in kinds.values() if k is not None}
     # a TSK engine is a tsk system; any Mamdani or Tsukamoto output makes it a
     # mamdani system, whose TSK outputs say `defuzzify: weighted_...` (hybrid)
@@ -310,8 +338,9 @@ def _range(p: Problems, v: m.Variable) -> Optional[ir.Range]:
 
 def _function_term(p: Problems, t: m.Term, where: str, names) -> Optional[ir.Term]:
     """A Function term as a formula term: of x (the variable's value) and the
-    inputs on an input, of x alone on a Mamdani output, of the inputs and the
-    outputs before it on a TSK output (x there is fuzzylite's activation degree)."""
+    inputs on an input, of x (the point of the axis), the inputs and the outputs
+    on a Mamdani output (evaluated per row), of the inputs and the outputs on a
+    TSK output (x there is fuzzylite's activation degree)."""
     from .formula import FormulaError, names_in, parse_formula
 
     if t.height != 1.0:
@@ -331,20 +360,40 @@ def _function_term(p: Problems, t: m.Term, where: str, names) -> Optional[ir.Ter
                           f"name of the variable 'x' too", t.pos)
                 return None
             continue
-        ok = n in inputs if where == "input" else (n in inputs or n in earlier) \
-            if where == "tsk" else False
+        # outputs: their values of this evaluation where computed before, else of the
+        # evaluation before (fuzzylite's); see imports.py for which (earlier)
+        ok = (n in inputs or n in earlier) if where in ("input", "tsk", "mamdani") else False
+        if ok and where == "input" and n not in inputs:
+            p.warn(f"term '{t.name}' reads the output '{n}': its value of the evaluation "
+                   f"before, NaN before the first (and wherever '{n}' is NaN): where "
+                   f"that makes a rule's degree NaN, fuzzylite takes it as 0 and .fz "
+                   f"propagates it (as for a NaN input)", t.pos)
         if not ok:
-            what = {"input": "x and the inputs", "tsk": "the inputs and the TSK outputs "
-                    "before it", "mamdani": "x alone"}.get(where, "x")
+            what = {"input": "x, the inputs and the outputs", "tsk": "x, the inputs "
+                    "and the outputs", "mamdani": "x, the inputs and the outputs"
+                    }.get(where, "x")
             p.missing(f"term '{t.name}': a Function formula that reads '{n}' (on "
                       f"{'an input' if where == 'input' else 'this output'} a formula reads "
                       f"{what})", t.pos)
             return None
+    read = names_in(e)
+    if where == "mamdani" and "x" not in read:
+        p.warn(_ONE_NUMBER.format(what=f"term '{t.name}': a Function formula of no x"), t.pos)
     return ir.Term(t.name, "formula", (), formula=e)
 
 
+# fuzzylite's C++ evaluates a membership point by point, so a term that does not read
+# x is its one value at every point of the axis, as in .fz; pyfuzzylite's Function and
+# Linear return one number for the whole axis, which its defuzzifiers then integrate
+# as if it were one point's (a Centroid of the sum of the grid's points)
+_ONE_NUMBER = ("{what} on a Mamdani output: its membership is one number per row, taken "
+               "at every point of the axis (fuzzylite's C++ reads it so; pyfuzzylite "
+               "gives one number for the whole axis and defuzzifies it otherwise); export "
+               "writes it with + 0 * x, which both read as .fz does")
+
+
 def _constant_membership(p: Problems, t: m.Term, where: str, n_inputs: int,
-                         names, nan_default: bool = False) -> Optional[ir.Term]:
+                         names) -> Optional[ir.Term]:
     """A Constant or Linear term as a membership function: fuzzylite's value, which does
     not depend on x: `0.5*rectangle(-inf, inf)` (a negative value: `formula(-0.5)`), on
     an input `formula(c1*a + c2*b + k)` (fuzzylite's sum, in its order)."""
@@ -352,12 +401,6 @@ def _constant_membership(p: Problems, t: m.Term, where: str, n_inputs: int,
     params = list(t.params)
     if any(math.isnan(x) for x in params):
         p.error(f"term '{t.name}' has a nan parameter", t.pos)
-        return None
-    if where != "input" and not nan_default and not all(math.isfinite(x) for x in params):
-        p.missing(f"term '{t.name}': an infinite parameter in a {t.kind} term of an output "
-                  f"whose default is a number (where it makes the output NaN, 0 * inf or "
-                  f"an implied -inf, fuzzylite's output is its default, .fz's NaN) or whose "
-                  f"defuzzifier is not Centroid or MeanOfMaximum", t.pos)
         return None
     if where == "input" and not all(math.isfinite(x) for x in params):
         # fuzzylite's arithmetic (IEEE), as a formula's: inf, and inf * 0 = nan
@@ -372,15 +415,13 @@ def _constant_membership(p: Problems, t: m.Term, where: str, n_inputs: int,
         return ir.Term(t.name, "formula", (), formula=ir.Lit(num(v)))
     inputs, owner = tuple(names)[0], (tuple(names) + (None, None))[2]
     if where == "mamdani":
-        p.missing(f"term '{t.name}': a Linear term as a membership function of {whose} (it "
-                  f"reads the inputs; a Mamdani output's formula reads x alone)", t.pos)
-        return None
+        p.warn(_ONE_NUMBER.format(what=f"term '{t.name}': a Linear term"), t.pos)
     if len(params) not in (n_inputs, n_inputs + 1):
         p.error(f"Linear term '{t.name}' has {len(params)} coefficients; the engine has "
                 f"{n_inputs} inputs, so it takes {n_inputs} or {n_inputs + 1} "
                 f"(the constant last)", t.pos)
         return None
-    if "x" in inputs and (owner != "x" or where == "tsk"):
+    if "x" in inputs and (owner != "x" or where in ("tsk", "mamdani")):
         p.missing(f"term '{t.name}': a Linear term of {whose} '{owner}' reading the input "
                   f"'x' (a formula's x is the value of '{owner}')", t.pos)
         return None
@@ -395,7 +436,7 @@ def _constant_membership(p: Problems, t: m.Term, where: str, n_inputs: int,
 
 
 def convert_term(p: Problems, t: m.Term, where: str, n_inputs: int,
-                 names=((), ()), nan_default: bool = False) -> Optional[ir.Term]:
+                 names=((), ())) -> Optional[ir.Term]:
     """One term; where: "input", "mamdani" or "tsk" (the owner's role); names:
     (the input names, the TSK outputs declared before) for Function formulas."""
     if not check_name(p, t.name, t.pos, "term"):
@@ -419,12 +460,12 @@ def convert_term(p: Problems, t: m.Term, where: str, n_inputs: int,
     if where == "tsukamoto" and t.kind not in MONOTONIC:
         return None  # reported by output_kind
     if where != "tsk" and output_only:
-        return _constant_membership(p, t, where, n_inputs, names, nan_default)
-    if where == "tsk" and output_only and nan_default and \
+        return _constant_membership(p, t, where, n_inputs, names)
+    if where == "tsk" and output_only and \
             not all(math.isfinite(x) for x in t.params):
         # fuzzylite's z, IEEE arithmetic: a formula's; where a rule of strength 0
-        # gives 0 * inf (NaN), fuzzylite's output is its default, NaN: .fz's too
-        return _constant_membership(p, t, where, n_inputs, names, nan_default)
+        # gives 0 * inf (NaN), fuzzylite's output is its default: `nan_default: yes`
+        return _constant_membership(p, t, where, n_inputs, names)
     params = list(t.params)
     if any(math.isnan(x) for x in params):
         p.error(f"term '{t.name}' has a nan parameter", t.pos)
@@ -472,21 +513,56 @@ def _terms(p: Problems, v: m.Variable, where: str, n_inputs: int,
                    f"{v.terms[last[t.name]].pos.line}; fuzzylite uses the last definition, so "
                    f"this one is left out", t.pos)
             continue
-        c = convert_term(p, t, where, n_inputs, tuple(names)[:2] + (v.name,),
-                         nan_default=_infinite_ok(v, where))
+        c = convert_term(p, t, where, n_inputs, tuple(names)[:2] + (v.name,))
         if c is not None:
             out.append(c)
     return tuple(out)
 
 
-def _infinite_ok(v: m.Variable, where: str) -> bool:
-    """Whether an infinite Constant or Linear value of output v gives fuzzylite's
-    outputs: where the default is NaN (where 0 * inf or inf - inf makes the value NaN,
-    fuzzylite's is then the default) and, on a Mamdani output, with a defuzzifier
-    whose arithmetic over infinite memberships is `.fz`'s (fuzzylite's Bisector
-    and Smallest/LargestOfMaximum search an infinite set otherwise)."""
-    return math.isnan(v.default) and (where == "tsk" or v.defuzzifier in
-                                      ("Centroid", "MeanOfMaximum"))
+# fuzzylite's norms whose formulas are not .fz's outside [0, 1] or on NaN:
+# np.where(max(a, b) == 1, min(a, b), 0) is .fz's `b if a == 1, a if b == 1` on
+# [0, 1] only; DrasticSum and NilpotentMaximum compare a NaN, which .fz's propagate
+_OUTSIDE_01 = ("DrasticProduct", "DrasticSum", "NilpotentMaximum")
+
+
+def check_outside_norms(p: Problems, eng: m.Engine, kinds: Dict[str, Optional[str]]) -> None:
+    """A Constant outside [0, 1] (infinite too) on a Mamdani output whose aggregation,
+    or the implication of an enabled block that concludes it, is one of _OUTSIDE_01:
+    refused (fuzzylite's values differ from .fz's there)."""
+    for v in eng.outputs:
+        if kinds.get(v.name) != "mamdani":
+            continue
+        odd = [t for t in v.terms if t.kind == "Constant" and t.params and
+               not 0 <= t.params[0] <= 1 and not math.isnan(t.params[0])]
+        if not odd:
+            continue
+        bad = [f"aggregation is {v.aggregation}"] if v.aggregation in _OUTSIDE_01 else []
+        bad += [f"implication is {i}" for i in sorted(
+            {b.implication for b in eng.blocks if b.enabled and b.implication in _OUTSIDE_01
+             and any(c.var == v.name for r in b.rules for c in r.consequents)})]
+        for t in odd if bad else ():
+            p.missing(f"term '{t.name}': a Constant outside [0, 1] ({t.params[0]:g}) on a "
+                      f"Mamdani output whose {' and '.join(bad)} (fuzzylite's DrasticProduct, "
+                      f"DrasticSum and NilpotentMaximum are not .fz's outside [0, 1] or on "
+                      f"NaN: DrasticProduct(1, inf) is 0, DrasticSum(0, -0.5) and "
+                      f"NilpotentMaximum(0, nan) are 1, where .fz's give inf, -0.5 and nan)",
+                      t.pos)
+
+
+def _may_be_nan(v: m.Variable, kind: str) -> bool:
+    """Whether output v's value may be NaN for numeric inputs, which fuzzylite then
+    replaces by its default (`nan_default: yes`): a Function term; a Constant or Linear
+    term with an infinite value (a rule of strength 0 gives 0 * inf); on a Mamdani
+    output a Constant outside [0, 1] (an aggregate with no positive maximum, or 0/0)."""
+    for t in v.terms:
+        if t.kind == "Function":
+            return True
+        if t.kind in ("Constant", "Linear") and not all(math.isfinite(x) for x in t.params):
+            return True
+        if kind == "mamdani" and t.kind == "Constant" and t.params and \
+                not 0 <= t.params[0] <= 1:
+            return True
+    return False
 
 
 def _yes(b: bool) -> str:
@@ -520,5 +596,7 @@ def convert_output(p: Problems, v: m.Variable, kind: str, n_inputs: int,
     settings = tuple(own) + (ir.Setting("default", num(default)),) + (
         () if free else (_setting("clip", _yes(v.lock_range)),)) + (
         (_setting("hold", "yes"),) if v.lock_previous else ()) + (
+        (_setting("nan_default", "yes"),) if not math.isnan(default) and
+        not v.lock_previous and _may_be_nan(v, kind) else ()) + (
         () if v.enabled else (_setting("enabled", "no"),))  # never computed: NaN
     return ir.Output(v.name, range=rng, doc=v.description, settings=settings, terms=terms)

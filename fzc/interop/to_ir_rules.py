@@ -9,9 +9,12 @@ settings (to_ir.py) only have to agree where they are used.
 (`if Power is LOW then ...`, an engine whose outputs feed other rules) means,
 in fuzzylite, the degree to which the rules activated before it concluded that
 term; it becomes a named condition (`let Power_is_LOW = Ambient is BRIGHT`)
-when that is exactly expressible: the contributing rules have weight 1 and
-several contributors are combined by the output's aggregation, which must then
-be the system's `or`. Otherwise it is reported.
+when that is exactly expressible: the contributing rules have weight 1, read
+no output themselves, and several contributors are combined by the output's
+aggregation, which must then be the system's `or` (or inline, in a block with
+the concluding block's own norms). Otherwise it is `.fz`'s own condition on
+the output, `Power is LOW`: that degree itself (docs/semantics.md,
+*Conditions on outputs*).
 """
 
 from __future__ import annotations
@@ -99,6 +102,8 @@ class RuleConverter:
         # (output, term) -> the own and/or/activation of each block that concludes it
         self.norm_sets: Dict[Tuple[str, str], Set[tuple]] = {}
         self.needs_or: List[Tuple[str, Pos]] = []  # (aggregation word, where) of chained lets
+        self.system_or = "max"  # the system's `or` (imports.py sets it), and whether no
+        self.or_free = False    # rule uses one (then a chained let may choose it)
         self.position = 0
         self.plan: Dict[int, str] = {}
         self.strength_hedges = False  # a Mamdani conclusion is hedged (`hedges: strength`)
@@ -152,32 +157,30 @@ class RuleConverter:
             # fuzzylite: a proposition on a disabled variable is 0, whatever its
             # hedges (`not` too); in .fz too (`x is any` names a term, as for inputs)
             return ir.Is(n.var, n.term or o.terms[0].name, tuple(n.hedges))
-        if n.term is None or n.term not in {t.name for t in o.terms}:
-            if n.term is None:
-                self.p.missing(f"'{n.var} is any' (a condition on no term)", n.pos)
-            else:
-                self.p.error(f"output '{n.var}' has no term '{n.term}'", n.term_pos)
+        if n.term is None:
+            if not o.terms or tuple(n.hedges[-1:]) != ("any",):
+                self.p.missing(f"'{n.var} is {' '.join(n.hedges)}' with no term "
+                               f"(written 'y is any T' in .fz, T one of y's terms)", n.pos)
+                return None
+            # `y is any` is 1 in fuzzylite; `y is any T` is 1 too, but for a NaN degree
+            term = o.terms[0].name
+            self.p.warn(f"'{n.var} is any' is written '{n.var} is any {term}': the same "
+                        f"(1) but for a NaN degree of '{n.var} is {term}', which .fz "
+                        f"propagates", n.pos)
+            return ir.Is(n.var, term, tuple(n.hedges))
+        if n.term not in {t.name for t in o.terms}:
+            self.p.error(f"output '{n.var}' has no term '{n.term}'", n.term_pos)
             return None
+        # `y is T` in .fz is fuzzylite's degree itself (docs/semantics.md, *Rules*);
+        # where the rules that concluded it say it exactly, as before, their
+        # conditions (a named condition, or inline), else the output's degree
+        direct = ir.Is(n.var, n.term, tuple(n.hedges))
         hedges = tuple(n.hedges)
-        if hedges and hedges != ("not",):
-            self.p.missing(f"the hedge '{' '.join(hedges)}' on output '{n.var}' in a condition "
-                           f"(a named condition takes only 'not')", n.pos)
-            return None
         got = self.contrib.get((n.var, n.term), [])
-        if not got:
-            self.p.missing(f"a condition on output '{n.var}' is '{n.term}' before any rule "
-                           f"concludes it (its degree is 0 here)", n.pos)
-            return None
-        for e, w, pos in got:
-            if e is None:
-                self.p.missing(f"a condition on output '{n.var}' is '{n.term}', concluded "
-                               f"with hedges by a rule whose condition is not one proposition "
-                               f"(a named condition hedges only 'x is T')", n.pos)
-                return None
-            if w is not None and w != 1.0:
-                self.p.missing(f"a condition on output '{n.var}' is '{n.term}', concluded by "
-                               f"a rule of weight {w} (a named condition has no weight)", n.pos)
-                return None
+        if (hedges and hedges != ("not",)) or not got or any(
+                e is None or (w is not None and w != 1.0) or self._reads_output(e)
+                for e, w, _ in got):
+            return direct
         if (n.var, n.term) in self.own_norms:
             here = self._own_key()
             if self.norm_sets[(n.var, n.term)] == {here} and \
@@ -186,18 +189,34 @@ class RuleConverter:
                 e = self._inline(o, [e for e, _, _ in got], dict((k, v) for k, v, _ in here), n)
                 if e is not None:
                     return ir.Not(e) if hedges else e
-            self.p.missing(f"a condition on output '{n.var}' is '{n.term}', concluded in rule "
-                           f"block {self.own_norms[(n.var, n.term)]} whose conjunction or "
-                           f"disjunction is not the system's, or whose activation is not "
-                           f"General (a named condition is read with the system's norms, a "
-                           f"condition written inline with its rule's block's; an activated "
-                           f"degree depends on the block's other rules)", n.pos)
-            return None
+            return direct
         if len(got) > 1:
-            self.needs_or.append((m.SNORMS[o.aggregation or "UnboundedSum"], n.pos))
+            word = m.SNORMS[o.aggregation or "UnboundedSum"]
+            if not self._or_is(word):
+                return direct
+            self.needs_or.append((word, n.pos))
         name = self._let(n.var, n.term, [e for e, _, _ in got])
         ref: ir.Expr = ir.Var(name)
         return ir.Not(ref) if hedges else ref
+
+    def _reads_output(self, e: ir.Expr) -> bool:
+        """Whether condition e reads an (enabled) output's degree itself: then it
+        cannot be read again elsewhere (the degree is the one at its rule)."""
+        e = ir.strip_parens(e)
+        if isinstance(e, ir.Is):
+            return e.var in self.outputs and self.outputs[e.var].enabled
+        if isinstance(e, ir.Not):
+            return self._reads_output(e.operand)
+        if isinstance(e, (ir.And, ir.Or)):
+            return any(self._reads_output(x) for x in e.operands)
+        return False
+
+    def _or_is(self, word: str) -> bool:
+        """Whether the system's `or` is (or may be made) `word`: it is free when no
+        rule uses `or` (the first named condition that joins several rules sets it)."""
+        if self.or_free:
+            return not self.needs_or or self.needs_or[0][0] == word
+        return word == self.system_or
 
     def _inline(self, o: m.Variable, parts: List[ir.Expr], own: Dict[str, str],
                 n: m.Prop) -> Optional[ir.Expr]:
@@ -210,6 +229,8 @@ class RuleConverter:
             return wrapped[0]
         word = m.SNORMS[o.aggregation or "UnboundedSum"]
         if "or" not in own:
+            if not self._or_is(word):
+                return None
             self.needs_or.append((word, n.pos))
         elif own["or"] != word:
             return None

@@ -340,6 +340,8 @@ class _Linter:
             w = 1.0 if r.rule.weight is None else float(r.rule.weight.value)
             deps = [self._inputs_of(v) + self._formula_inputs(v, term) for v, term, _ in atoms]
             flat = [i for d in deps for i in d]
+            if any(i in t.outputs for i in flat):
+                continue  # a formula reads an output's value of the evaluation before
             read_once = len(flat) == len(set(flat)) and not any(
                 t.vars[v].derived is not None or self._formula_inputs(v, term)
                 for v, term, _ in atoms)
@@ -391,6 +393,8 @@ class _Linter:
         for n in sorted(set(ir.names_in(t.formula)) - {"x"}):
             if n in self.tables.vars:
                 out.extend(self._inputs_of(n))
+            elif n in self.tables.outputs:  # an output's value of the evaluation before
+                out.append(n)
         return tuple(dict.fromkeys(out))
 
     def _inputs_of(self, var: str) -> Tuple[str, ...]:
@@ -441,8 +445,9 @@ class _Linter:
         e = ir.strip_parens(e)
         if isinstance(e, ir.Is):
             var = r.resolve(e.var) if r is not None else e.var
-            if var not in self.tables.vars:  # a disabled output's condition: 0
-                return 0.0, 0.0
+            if var not in self.tables.vars:  # a disabled output's condition: 0; an
+                out = self.tables.outputs.get(var)  # enabled one's, its rules' degree
+                return (0.0, 1.0) if out is not None and out.enabled else (0.0, 0.0)
             term = self.tables.vars[var].terms[e.term]
             y = self.fn(term)(self._axis(var, self._peaks(var, [e.term])))
             y = self._hedge(e.hedges, y)
