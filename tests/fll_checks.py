@@ -30,14 +30,16 @@ def close(got, want, atol: float = 1e-12) -> bool:
     return np.allclose(got, want, rtol=1e-9, atol=atol, equal_nan=True)
 
 
-def conforms(text: str, X, atol: float = 1e-12) -> str:
+def conforms(text: str, X, atol: float = 1e-12, kernel: bool = True) -> str:
     """Import `text` (its .fz text formatted), check the reference and the compiled
     kernel against pyfuzzylite on X, export to FLL, have pyfuzzylite read that and
-    fzc import it again, each with the same outputs. Returns the imported .fz text."""
+    fzc import it again, each with the same outputs. Returns the imported .fz text.
+    kernel=False leaves the compiled kernel out (a kernel compiles in seconds: a sweep
+    over many engines checks it on the ones that take every path)."""
     want = fuzzylite_rows(text, X)
     got = interop.import_text(text, "e.fll").text
     assert got == format_text(got)
-    for backend in ("reference", "numba"):
+    for backend in ("reference", "numba") if kernel else ("reference",):
         k = fzc.load_text(got).compile(backend=backend)
         np.testing.assert_allclose(k.batch(X), want, rtol=1e-9, atol=atol, equal_nan=True,
                                    err_msg=backend)
@@ -45,8 +47,10 @@ def conforms(text: str, X, atol: float = 1e-12) -> str:
     np.testing.assert_allclose(fuzzylite_rows(fll, X), want, rtol=1e-9, atol=atol,
                                equal_nan=True, err_msg="pyfuzzylite reading the export")
     again = interop.import_text(fll, "again.fll").text
-    np.testing.assert_allclose(fzc.load_text(again).compile().batch(X), want, rtol=1e-9,
-                               atol=atol, equal_nan=True, err_msg="imported again")
+    if again != got and kernel:  # the same text is the same kernel: compile only where it differs
+        np.testing.assert_allclose(fzc.load_text(again).compile().batch(X), want,
+                                   rtol=1e-9, atol=atol, equal_nan=True,
+                                   err_msg="imported again")
     return got
 
 

@@ -190,7 +190,8 @@ system s: mamdani
                                       ("BoundedDifference", "BoundedSum")])
 def test_infinite_constants_under_the_searching_defuzzifiers(defuzz, imp, agg):
     for rules in (INF_RULES[0], INF_RULES[3]):
-        got = conforms(HEAD + mamdani(defuzz, agg) + block(rules, imp), grid())
+        got = conforms(HEAD + mamdani(defuzz, agg) + block(rules, imp), grid(),
+                       kernel=rules is INF_RULES[0])
         assert "d = formula(-inf)" in got
 
 
@@ -210,9 +211,11 @@ def test_constants_outside_0_1_start_the_aggregate_at_0(defuzz, agg):
     # -0.5 alone is 0 under Maximum (fuzzylite's max(0, -0.5)), a set with no positive
     # maximum under AlgebraicSum (NaN: the default); 2 is clipped to 1 by BoundedSum
     terms = ("c Constant -0.5", "d Constant 2")
-    for rules in (["if u is hi then z is c"], ["if u is lo then z is a", "if v is hi then z is d"],
-                  ["if u is lo then z is c", "if v is hi then z is d", "if u is hi then z is b"]):
-        got = conforms(HEAD + mamdani(defuzz, agg, terms=terms) + block(rules), grid())
+    sets = (["if u is hi then z is c"], ["if u is lo then z is a", "if v is hi then z is d"],
+            ["if u is lo then z is c", "if v is hi then z is d", "if u is hi then z is b"])
+    for rules in sets:  # the kernel on the last, which concludes all three
+        got = conforms(HEAD + mamdani(defuzz, agg, terms=terms) + block(rules), grid(),
+                       kernel=rules is sets[-1])
         assert "c = formula(-0.5)" in got and "d = 2*rectangle(-inf, inf)" in got
 
 
@@ -234,17 +237,22 @@ system s: mamdani
   rule 3: if a is hi then y is A with 0.5
 """
     X = np.linspace(0, 1, 11)[:, None]
+    # the kernel for each aggregation and each defuzzifier once (a kernel compiles
+    # in seconds; the reference, which the FLL tests above hold to fuzzylite, for all)
+    kernel = {("max", "centroid"), ("bounded_sum", "bisector"),
+              ("unbounded_sum", "smallest_of_maximum"), ("probor", "largest_of_maximum"),
+              ("max", "mean_of_maximum")}
     for agg in ("max", "bounded_sum", "unbounded_sum", "probor"):
         for d in ("centroid", "bisector", "smallest_of_maximum", "largest_of_maximum",
                   "mean_of_maximum"):
-            t = text.format(agg=agg, d=d)
-            ref = fzc.load_text(t).compile(backend="reference").batch(X)
-            assert close(fzc.load_text(t).compile(backend="numba").batch(X), ref), (agg, d)
+            m = fzc.load_text(text.format(agg=agg, d=d))
+            ref = m.compile(backend="reference").batch(X)
+            if (agg, d) in kernel:
+                assert close(m.compile(backend="numba").batch(X), ref), (agg, d)
             if agg == "max":  # -0.5 is below the 0 it starts from: row 0 is the default
                 assert ref[0, 0] == 0.25
-    # no positive maximum: NaN (then the default, under nan_default)
-    t = text.format(agg="unbounded_sum", d="smallest_of_maximum")
-    assert np.isnan(fzc.load_text(t).compile(backend="numba").batch(X)[0, 0])
+            if (agg, d) == ("unbounded_sum", "smallest_of_maximum"):
+                assert np.isnan(ref[0, 0])  # no positive maximum: NaN
 
 
 def test_the_bisector_total_is_the_running_sum():
