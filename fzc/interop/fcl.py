@@ -31,7 +31,8 @@ from typing import Dict, List, Optional, Tuple
 from ..errors import FzError, SourceMap
 from ..numbers import format_number
 from . import model as m
-from .from_ir import Dropped, origin_span, unsupported_activation, variable_limits
+from .from_ir import (Dropped, _props, origin_span, unsupported_activation,
+                      variable_limits)
 from .model import Pos
 from .rules import RuleSyntaxError, parse_number, parse_rule, print_rule
 
@@ -466,16 +467,6 @@ def limits(eng: m.Engine) -> List[Dropped]:
                                        origin_span(r)))
                     b.rules.remove(r)
     return out
-
-
-def _props(node) -> List[m.Prop]:
-    if isinstance(node, m.Prop):
-        return [node]
-    if isinstance(node, m.Op):
-        return _props(node.left) + _props(node.right)
-    if isinstance(node, (m.Not, m.Group)):
-        return _props(node.operand if isinstance(node, m.Not) else node.inner)
-    return []
 
 
 def _term(t: m.Term) -> str:
