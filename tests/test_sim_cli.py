@@ -124,3 +124,21 @@ def test_sectors_must_match_the_controllers(small, tmp_path):
     p.write_text(SMALL.format(steps=50).replace("[scenario]", "[lidar]\nsectors = 5\n[scenario]"))
     r = run(p)
     assert r.exit_code == 1 and f"{p}:15: error: [lidar] sectors: the controllers read 7" in r.output
+
+
+def test_escape_after_reaches_the_episode(tmp_path):
+    seg = 'type = "segment"\n'
+    p = tmp_path / "pocket.toml"
+    p.write_text("[world]\nsize = [150, 100]\nmax_steps = 1500\n"
+                 f"[[obstacle]]\n{seg}a = [50, 70]\nb = [80, 70]\n"
+                 f"[[obstacle]]\n{seg}a = [50, 30]\nb = [80, 30]\n"
+                 f"[[obstacle]]\n{seg}a = [80, 30]\nb = [80, 70]\n"
+                 "[scenario]\ntarget = [110, 50]\nstarts = [[10, 50, 0]]\n")
+    args = [str(p), "--rules", str(RULES), "--no-coordination"]
+    paper = CliRunner().invoke(sim, args)
+    esc = CliRunner().invoke(sim, args + ["--escape-after", "60"])
+    assert paper.exit_code == 0 and esc.exit_code == 0
+    assert "arrived: 0 of 1" in paper.output and "escape" not in paper.output
+    assert "arrived: 1 of 1" in esc.output and "escape after 60 steps" in esc.output
+    bad = CliRunner().invoke(sim, args + ["--escape-after", "-3"])
+    assert bad.exit_code == 2 and "Traceback" not in bad.output

@@ -266,3 +266,37 @@ def test_held_outputs_keep_each_robots_last_value(tmp_path):
     p = plain.robots[0]
     assert np.any(np.diff(p.trajectory[:, 2]) == 0.0)
     assert not np.allclose(p.trajectory[-1], held.robots[0].trajectory[-1])
+
+
+def _pocket_world():
+    """A U-shaped pocket 40 m deep, open toward the robot, the target behind it:
+    the paper's selector seeks into it, avoids out of it and seeks back."""
+    def seg(a, b):
+        return f'[[obstacle]]\ntype = "segment"\na = {a}\nb = {b}\n'
+    body = seg([50, 70], [80, 70]) + seg([50, 30], [80, 30]) + seg([80, 30], [80, 70])
+    return parse_world(f"[world]\nsize = [150, 100]\nmax_steps = 1500\n{body}\n"
+                       "[scenario]\ntarget = [110, 50]\nstarts = [[10, 50, 0]]\n")
+
+
+def test_escape_after_breaks_the_seek_avoid_cycle_of_a_pocket(ctl):
+    w = _pocket_world()
+    paper = run_episode(w, ctl, Options(coordination=False)).robots[0]
+    assert paper.arrived_step is None and paper.final_distance > 20  # trapped to the cap
+    assert 2 not in paper.behaviour  # the fuzzy selector never mirrors by itself
+    esc = run_episode(w, ctl, Options(coordination=False, escape_after=60)).robots[0]
+    assert esc.arrived_step is not None and esc.collisions == 0
+    b = esc.behaviour
+    first = int(np.argmax(b == 2))  # the first mirrored avoidance...
+    assert b[first] == 2 and first >= 60  # ...after 60 steps at the least
+    d = np.hypot(*(esc.trajectory[: first + 1, :2] - [110, 50]).T)
+    assert d[first] > d[:first].min() - 1.0  # no metre nearer than its nearest before
+    # the same steps as the paper's stack until then
+    assert np.array_equal(esc.trajectory[: first + 1], paper.trajectory[: first + 1])
+
+
+@pytest.mark.parametrize("bad", [-1, 2.5])
+def test_escape_after_is_a_whole_number_of_steps(ctl, bad):
+    from fzc.errors import FzError
+
+    with pytest.raises(FzError, match="escape_after is a whole number of steps"):
+        run_episode(_pocket_world(), ctl, Options(escape_after=bad))

@@ -53,8 +53,12 @@ def _write(path: str, text: str) -> None:
 @click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
               help="draw the map and the trajectories (PNG)")
 @click.option("--seed", type=int, default=None, help="replace [world] seed (clutter, noise)")
+@click.option("--escape-after", type=click.IntRange(min=0), default=0, show_default=True,
+              help="a robot no nearer the target for N steps swaps its avoidance side "
+                   "(0: off, the paper's selector)")
 @guarded(1)
-def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed):
+def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed,
+        escape_after):
     """Run WORLD.toml with the paper's control stack; print per-robot results."""
     from .scenario import Controllers, Options, run_episode
     from .world import load_world
@@ -66,10 +70,11 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
         w = w.with_robots(robots)
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)
-    opts = Options(switch=switch, coordination=not no_coordination)
+    opts = Options(switch=switch, coordination=not no_coordination, escape_after=escape_after)
     res = run_episode(w, ctl, opts, record=bool(json_out or plot_out))
     click.echo(f"{w.name}: {w.n_robots} robots, rules {rdir}, switch {switch}, "
-               f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}")
+               f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}"
+               + (f", escape after {escape_after} steps" if escape_after else ""))
     click.echo(res.summary())
     if json_out:
         _write(json_out, res.dumps())

@@ -16,7 +16,9 @@ One step, all robots seeing the poses of the step's start:
   3. FLC2 (if on): rank, (alpha_1, alpha_n), eq 3, heading offsets eqs 4-5;
   4. per robot: the switch (fuzzy selector, hand-coded, avoid-only,
      seek-only) picks seek (turn toward theta_tgt, or theta_adj with FLC2) or
-     avoid (the avoidance controller's heading change, degrees -> radians);
+     avoid (the avoidance controller's heading change, degrees -> radians;
+     with the fuzzy selector and escape_after, on the mirrored scan with the
+     turn negated while the robot's side is swapped);
      a controller's held outputs (`hold: yes`) keep each robot's own last value
      (FLC2's: the team's), from the output's default at the start;
   5. move (robots.step), arrival by interpolation, leave the map.
@@ -71,6 +73,23 @@ def _keep(out, hold_out, state, i):
 
 
 @_nb
+def _escape(d, best, stall, side, i, after, margin):
+    """escape_after: robot i, at distance d, has come no nearer than `margin`
+    inside its best so far for `after` steps: it swaps the side its avoidance
+    keeps the boundary on (the mirrored scan, the turn negated) and starts
+    counting again from here."""
+    if d < best[i] - margin:
+        best[i] = d
+        stall[i] = 0
+        return
+    stall[i] += 1
+    if stall[i] >= after:
+        side[i] = not side[i]
+        stall[i] = 0
+        best[i] = d
+
+
+@_nb
 def _count_pose(w, t, i, X, Y, H, active, u, L, resf, resi):
     """Collision and contact counts of robot i's pose against the world at step t."""
     c, near = lidar.sense(w, t, X[i], Y[i], H[i], i, X, Y, active, u, L)
@@ -115,6 +134,10 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     WS = np.empty(SELECT_W)
     W2 = np.empty(FLC2_W)
     left = np.zeros(n, np.bool_)  # arrived in this step
+    # escape_after: each robot's nearest D so far, steps since, avoidance side
+    best = np.full(n, np.inf)
+    stall = np.zeros(n, np.int64)
+    side = np.zeros(n, np.bool_)
     # held outputs (hold: yes): each robot's own last values, FLC2's one team's
     hA = _hold_state(auxA, AVOID_HOLD_AUX, n)
     hS = _hold_state(auxS, SELECT_HOLD_AUX, n)
@@ -185,6 +208,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             seek = True
             mirrored = False
             if o.switch == FUZZY:
+                if o.escape_after > 0:
+                    _escape(D[i], best, stall, side, i, o.escape_after, o.escape_margin)
                 xs[0] = brg[i] / math.pi
                 for j in range(S):
                     xs[j + 1] = L[i, j]
@@ -193,6 +218,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 select_eval(xs, thS, auxS, out1, WS)
                 _keep(out1, SELECT_HOLD_OUT, hS, i)
                 seek = not (out1[0] < 0.5)  # 0 avoid, 1 seek; NaN (nothing fired): seek
+                mirrored = side[i]  # escape_after: the other side once stalled
             elif o.switch == HANDCODED:
                 av, mirrored = baseline.decide(L[i], D[i], o.switch_dist)
                 seek = not av

@@ -43,6 +43,12 @@ class Options:
     switch_dist (m): the hand-coded switch's threshold. stop_on_clearance:
     end the episode when a robot's min(L) - radius <= this (phase 1: 0.1).
     d_bf: accumulate |L_last - d_bf| per scan (phase 1's f1; None: off).
+    escape_after (steps; 0, the paper's, is off): with the fuzzy selector, a robot
+    that has not come escape_margin (m) nearer the target than its nearest so far
+    for this many steps swaps the side its avoidance controller keeps the
+    boundary on, as the hand-coded switch's mirrored avoidance does. It breaks
+    the seek-avoid cycles that trap robots in pockets (docs/tuning.md, "Escaping
+    the seek-avoid cycles").
     """
 
     switch: str = "fuzzy"
@@ -52,12 +58,19 @@ class Options:
     switch_dist: float = 20.0
     stop_on_clearance: Optional[float] = None
     d_bf: Optional[float] = None
+    escape_after: int = 0
+    escape_margin: float = 1.0
 
     def numbers(self, avoid_scale: float) -> Opts:
         if self.switch not in SWITCHES:
             raise FzError(f"switch is one of {', '.join(SWITCHES)}, not {self.switch!r}")
         if self.adj_sign not in (1, -1):
             raise FzError(f"adj_sign is 1 or -1, not {self.adj_sign!r}")
+        if int(self.escape_after) != self.escape_after or self.escape_after < 0:
+            raise FzError(f"escape_after is a whole number of steps >= 0 (0: off), "
+                          f"not {self.escape_after!r}")
+        if not self.escape_margin >= 0:
+            raise FzError(f"escape_margin is a distance >= 0, not {self.escape_margin!r}")
         nan = math.nan
         return Opts(switch=SWITCHES[self.switch], coordination=bool(self.coordination),
                     theta_max_adj=math.radians(self.theta_max_adj),
@@ -65,7 +78,8 @@ class Options:
                     stop_clear=nan if self.stop_on_clearance is None
                     else float(self.stop_on_clearance),
                     d_bf=nan if self.d_bf is None else float(self.d_bf),
-                    avoid_scale=float(avoid_scale))
+                    avoid_scale=float(avoid_scale), escape_after=int(self.escape_after),
+                    escape_margin=float(self.escape_margin))
 
 
 def _sim_hash() -> str:
