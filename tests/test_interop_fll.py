@@ -523,6 +523,8 @@ ACTIVATIONS = {
     "Threshold <= 0.5": "threshold le 0.5", "Threshold == 0": "threshold eq 0",
     "Threshold != 0.5": "threshold ne 0.5", "Threshold < 0.25": "threshold lt 0.25",
     "Threshold >= 0.5": "threshold ge 0.5"}
+TSK_KERNEL = {"First 2 0.3", "Last 3 0.2", "Highest 2", "Lowest 2", "Proportional",
+              "Threshold > 0.3", "Threshold == 0"}
 
 
 _fuzzylite_rows = fuzzylite_rows
@@ -543,7 +545,11 @@ def test_every_activation_gives_fuzzylites_results(act, kind):
     if act != "Threshold != 0.5":  # NaN degrees: never activated (NaN != 0.5 is, and is
         X = np.vstack([X, [[np.nan, 0.5], [0.5, np.nan]]])  # then NaN, as general's)
     want = _fuzzylite_rows(text, X)
-    for backend in ("reference", "numba"):
+    # the kernel computes an activation the same way for either kind of output and
+    # each kind consumes its (degree, on) pairs one way: every activation on the
+    # Mamdani output, one of each method on the TSK output
+    kernel = kind == "mamdani" or act in TSK_KERNEL
+    for backend in ("reference", "numba") if kernel else ("reference",):
         k = fzc.load_text(got).compile(backend=backend)
         assert np.allclose(k.batch(X), want, rtol=1e-9, atol=1e-12, equal_nan=True), backend
     fll = interop.export_text(got, "fll").text

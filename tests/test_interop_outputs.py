@@ -113,8 +113,9 @@ def test_a_default_of_nan_needs_no_nan_default():
 @pytest.mark.parametrize("defuzz", ["Centroid", "MeanOfMaximum"])
 @pytest.mark.parametrize("imp", ["Minimum", "AlgebraicProduct", "BoundedDifference"])
 def test_infinite_mamdani_constants_with_a_default(defuzz, imp):
-    for rules in INF_RULES[:2]:
-        got = conforms(HEAD + mamdani(defuzz) + block(rules, imp), grid())
+    for rules in INF_RULES[:2]:  # the kernel on the first, fullest set of rules
+        got = conforms(HEAD + mamdani(defuzz) + block(rules, imp), grid(),
+                       kernel=rules is INF_RULES[0])
         assert "c = formula(inf)" in got and "nan_default: yes" in got
 
 

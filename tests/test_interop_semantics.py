@@ -78,10 +78,11 @@ def fuzzylite(text: str, X) -> np.ndarray:
     return fuzzylite_rows(text, X)
 
 
-def conforms(text: str, X=None) -> str:
-    """Import `text`, check both backends and the FLL round trip against
-    pyfuzzylite (fll_checks.conforms) on X, by default grid(); the .fz text."""
-    return fll_conforms(text, grid() if X is None else X)
+def conforms(text: str, X=None, kernel: bool = True) -> str:
+    """Import `text`, check both backends (kernel=False: the reference alone) and
+    the FLL round trip against pyfuzzylite (fll_checks.conforms) on X, by default
+    grid(); the .fz text."""
+    return fll_conforms(text, grid() if X is None else X, kernel=kernel)
 
 
 # ---------------------------------------------------------------- 1. Mamdani hedges
@@ -156,7 +157,10 @@ REPEATED = ["if x is lo then y is a", "if v is hi then y is a",
 @pytest.mark.parametrize("defuzz", ["WeightedAverage", "WeightedSum"])
 @pytest.mark.parametrize("agg", SNORMS)
 def test_tsk_aggregation_joins_the_activations_of_one_term(agg, defuzz):
-    got = conforms(HEAD + tsk("y", agg, defuzz) + block(REPEATED, imp="none"))
+    # the kernel: every norm under one defuzzifier (each is its own expression in
+    # the generated code), the other defuzzifier (its own output code) on two
+    kernel = defuzz == "WeightedAverage" or agg in ("Maximum", "none")
+    got = conforms(HEAD + tsk("y", agg, defuzz) + block(REPEATED, imp="none"), kernel=kernel)
     if agg in ("none", "UnboundedSum"):  # the sum of the shares: as without one
         assert "aggregation" not in got
     else:
