@@ -276,17 +276,42 @@ def test_two_bank_entries_breed_by_crossover():
     assert ((C >= lo - 1e-12) & (C <= hi + 1e-12)).all()  # eq 6 blends, no mutation
 
 
-def test_one_bank_entry_breeds_asexually():
+def _one_entry_children(single):
+    """The GA children of a one-entry bank (x0 = 0), no mutation, and the personal
+    bests they may have been bred with (the first population, all evaluated)."""
     pop, n = 40, 20
     opt = MGAPSO(np.full(n, -10.0), np.full(n, 10.0), 2, np.random.default_rng(12),
-                 Settings(pop=pop, p_m=0.0), x0=np.zeros(n))
-    opt.ask()
+                 Settings(pop=pop, p_m=0.0, single=single), x0=np.zeros(n))
+    X0 = opt.ask()
     opt.tell(np.ones((pop, 2)))  # all equal: the bank keeps one (the oldest: x0)
-    BX = opt.front()[0]
-    np.testing.assert_array_equal(BX, np.zeros((1, n)))
-    C = opt.ask()[opt._new]
-    sd = C.std()
-    assert 0.8 * 2.0 < sd < 1.2 * 2.0  # sd 0.1 of the range (20)
+    np.testing.assert_array_equal(opt.front()[0], np.zeros((1, n)))
+    return opt.ask()[opt._new], X0
+
+
+def _bred_with_a_pbest(C, PX):
+    """Per child: does some personal best p hold every gene between 0 (the entry) and
+    p's gene, as eq 6's blends of the two do?"""
+    lo, hi = np.minimum(PX, 0.0), np.maximum(PX, 0.0)
+    inside = (C[:, None, :] >= lo[None] - 1e-12) & (C[:, None, :] <= hi[None] + 1e-12)
+    return inside.all(axis=2).any(axis=1)
+
+
+def test_one_bank_entry_breeds_asexually_in_the_papers_reading():
+    C, X0 = _one_entry_children("asexual")
+    assert 0.8 * 2.0 < C.std() < 1.2 * 2.0  # sd 0.1 of the range (20)
+    assert not _bred_with_a_pbest(C, X0).any()
+
+
+def test_one_bank_entry_crosses_with_personal_bests():
+    C, X0 = _one_entry_children("pbest")  # the default
+    assert _bred_with_a_pbest(C, X0).all()
+    assert C.std() > 0.5  # a blend with points spread over the box, not copies of 0
+    C, X0 = _one_entry_children("mixed")  # half and half
+    frac = _bred_with_a_pbest(C, X0).mean()
+    assert 0.2 < frac < 0.8
+    assert Settings().single == "pbest"
+    with pytest.raises(FzError, match="single must be one of"):
+        Settings(single="clone")
 
 
 def test_mgapso_reaches_a_decent_front_on_zdt1():

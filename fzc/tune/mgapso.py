@@ -32,6 +32,7 @@ from .structure import NoStructure, Structure
 __all__ = ["Settings", "MGAPSO"]
 
 _MUTATION = ("gene", "individual")
+_SINGLE = ("pbest", "mixed", "asexual")
 _GUIDE = ("group", "particle")
 _TOPOLOGY = ("ring", "global")
 _SPD = ("abs", "literal")
@@ -46,7 +47,11 @@ class Settings:
     pop: population size N; groups: N_g (M-PSO groups); chi, c1, c2: constriction
     (eq 13); p_m, c_m: mutation probability and strength (eq 7; c_m also scales eq 8);
     sigma_asexual: sd of the asexual Gaussian sampling, as a fraction of each
-    parameter's range; mutation: "gene" (each gene mutates with probability p_m) or
+    parameter's range; single: the children of a one-entry bank: "pbest" (eq 6
+    crossover of the entry with a personal best chosen by binary tournament),
+    "asexual" (the paper's: Gaussian sampling around the entry) or "mixed" (each
+    child one or the other with probability 1/2; docs/tuning.md, "A constant
+    objective"); mutation: "gene" (each gene mutates with probability p_m) or
     "individual" (a child mutates, every gene, with probability p_m); rc_beta: eq 6's
     r_c is drawn from Beta(rc_beta, rc_beta) on [0, 1] (1 = uniform; the default 0.1
     favours r_c near 0 or 1, i.e. children near one parent per block); bank_cap: most
@@ -70,6 +75,7 @@ class Settings:
     p_m: float = 0.1
     c_m: float = 0.1
     sigma_asexual: float = 0.1
+    single: str = "pbest"
     mutation: str = "gene"
     rc_beta: float = 0.1
     bank_cap: int = 0
@@ -96,6 +102,8 @@ class Settings:
             bad.append(f"rc_beta must be a positive number (got {self.rc_beta!r})")
         if not (0.0 <= self.p_m <= 1.0):
             bad.append(f"p_m must lie in [0, 1] (got {self.p_m!r})")
+        if self.single not in _SINGLE:
+            bad.append(f"single must be one of {', '.join(_SINGLE)} (got {self.single!r})")
         if self.mutation not in _MUTATION:
             bad.append(f"mutation must be one of {', '.join(_MUTATION)} (got {self.mutation!r})")
         if self.guide not in _GUIDE:
@@ -406,26 +414,45 @@ class MGAPSO:
 
     # ------------------------------------------------------------ M-GA
 
+    def _crossover(self, P1, P2):
+        """Eq 6, row by row: a site tau in 1..n-1 and one r_c ~ Beta(rc_beta, rc_beta)."""
+        k, n = P1.shape
+        rc = self.rng.beta(self.settings.rc_beta, self.settings.rc_beta, k)[:, None]
+        tau = self.rng.integers(1, n, size=k) if n > 1 else np.ones(k, dtype=np.int64)
+        head = np.arange(n)[None, :] < tau[:, None]
+        return np.where(head, rc * P1 + (1 - rc) * P2, (1 - rc) * P1 + rc * P2)
+
     def _breed(self, k: int):
         s = self.settings
         rng = self.rng
         b = self.bounds
         n = self.n
         nb = self._BX.shape[0]
+        pb = np.flatnonzero(np.isfinite(self._PF).all(axis=1))  # evaluated personal bests
         if nb >= 2:  # crossover, eq 6 (paper-gaps: exactly two entries count)
             i1 = rng.integers(nb, size=k)
             i2 = rng.integers(nb - 1, size=k)
             i2 = i2 + (i2 >= i1)
             P1, P2 = self._BX[i1], self._BX[i2]
-            rc = rng.beta(s.rc_beta, s.rc_beta, k)[:, None]
-            tau = rng.integers(1, n, size=k) if n > 1 else np.ones(k, dtype=np.int64)
-            head = np.arange(n)[None, :] < tau[:, None]
-            C = np.where(head, rc * P1 + (1 - rc) * P2, (1 - rc) * P1 + rc * P2)
+            C = self._crossover(P1, P2)
             L = _labels(self.structure, self.structure.combine(self._BL[i1], self._BL[i2]), k)
-        elif nb == 1:  # asexual reproduction: Gaussian sampling around the one entry
+        elif nb == 1:  # one entry: asexual reproduction, Gaussian sampling around it...
             P1 = P2 = np.repeat(self._BX, k, axis=0)
             C = P1 + rng.standard_normal((k, n)) * (s.sigma_asexual * b.span)
             L = np.repeat(self._BL, k, axis=0)
+            if s.single != "asexual" and pb.size:
+                # ...or crossover with a personal best (binary tournament by dominance)
+                cross = np.ones(k, bool) if s.single == "pbest" else rng.random(k) < 0.5
+                a, c = pb[rng.integers(pb.size, size=k)], pb[rng.integers(pb.size, size=k)]
+                Fa, Fc = self._PF[a], self._PF[c]
+                pick_c = pareto.dominates(Fc, Fa) | (~pareto.dominates(Fa, Fc)
+                                                     & (rng.random(k) < 0.5))
+                j = np.where(pick_c, c, a)
+                X2 = self._crossover(P1, self._PX[j])
+                C = np.where(cross[:, None], X2, C)
+                P2 = np.where(cross[:, None], self._PX[j], P2)
+                L2 = _labels(self.structure, self.structure.combine(L, self._PL[j]), k)
+                L = np.where(cross[:, None], L2, L) if L.shape[1] else L
         else:  # nothing feasible yet: fresh uniform samples
             C = b.uniform(rng, k)
             P1 = P2 = None
