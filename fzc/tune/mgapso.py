@@ -428,7 +428,6 @@ class MGAPSO:
         b = self.bounds
         n = self.n
         nb = self._BX.shape[0]
-        pb = np.flatnonzero(np.isfinite(self._PF).all(axis=1))  # evaluated personal bests
         if nb >= 2:  # crossover, eq 6 (paper-gaps: exactly two entries count)
             i1 = rng.integers(nb, size=k)
             i2 = rng.integers(nb - 1, size=k)
@@ -440,6 +439,7 @@ class MGAPSO:
             P1 = P2 = np.repeat(self._BX, k, axis=0)
             C = P1 + rng.standard_normal((k, n)) * (s.sigma_asexual * b.span)
             L = np.repeat(self._BL, k, axis=0)
+            pb = np.flatnonzero(np.isfinite(self._PF).all(axis=1))  # evaluated personal bests
             if s.single != "asexual" and pb.size:
                 # ...or crossover with a personal best (binary tournament by dominance)
                 cross = np.ones(k, bool) if s.single == "pbest" else rng.random(k) < 0.5
