@@ -105,7 +105,10 @@ def sense(w, t, P, H, others, orad):
         clear = np.minimum(clear, dd.min(axis=1))
     near = np.full(P.shape[0], np.inf)
     if len(others) > 1:
-        _, dc = discs(others, orad, True)
+        if w.see_robots:
+            _, dc = discs(others, orad, True)
+        else:  # measured for the contact count, not in the scan
+            dc = np.hypot(others[None, :, 0] - P[:, None, 0], others[None, :, 1] - P[:, None, 1])
         near = np.where(dc == 0.0, np.inf, dc).min(axis=1)
     L[inside] = 0.0
     clear = np.where(inside, 0.0, np.maximum(clear, 0.0))

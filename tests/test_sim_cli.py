@@ -142,3 +142,27 @@ def test_escape_after_reaches_the_episode(tmp_path):
     assert "arrived: 1 of 1" in esc.output and "escape after 60 steps" in esc.output
     bad = CliRunner().invoke(sim, args + ["--escape-after", "-3"])
     assert bad.exit_code == 2 and "Traceback" not in bad.output
+
+
+def test_see_robots_flag_replaces_the_worlds_key(tmp_path):
+    """--no-see-robots / --see-robots override [lidar] see_robots: a robot 2 m
+    behind another drives straight only when it does not see it."""
+    def straight(args, lidar=""):
+        p = tmp_path / "line.toml"
+        p.write_text(f"[world]\nsize = [100, 100]\nmax_steps = 200\n{lidar}"
+                     "[scenario]\ntarget = [90, 50]\nstarts = [[10, 50, 0], [12, 50, 0]]\n")
+        out = tmp_path / "line.json"
+        r = CliRunner().invoke(sim, [str(p), "--rules", str(RULES), "--no-coordination",
+                                     "--json", str(out), *args])
+        assert r.exit_code == 0, r.output
+        ys = [y for _, y, _ in json.loads(out.read_text())["robots"][0]["trajectory"]]
+        return r.output, all(abs(y - 50.0) < 1e-9 for y in ys)
+
+    out, line = straight([])
+    assert not line and "unseen by each other" not in out
+    out, line = straight(["--no-see-robots"])
+    assert line and "robots unseen by each other" in out
+    out, line = straight([], "[lidar]\nsee_robots = false\n")
+    assert line and "robots unseen by each other" in out
+    out, line = straight(["--see-robots"], "[lidar]\nsee_robots = false\n")
+    assert not line

@@ -197,6 +197,36 @@ def test_compiled_episode_matches_the_plain_numpy_version(ctl):
         assert np.allclose(poses[:m, i], r.trajectory[:m], atol=1e-8, rtol=0)
 
 
+def test_robots_that_do_not_see_each_other(ctl):
+    """[lidar] see_robots = false: a robot 2 m behind another on the line to the
+    target scans and drives as if it were alone; with robots seen, it turns
+    away. The numpy version agrees on the blind run."""
+    import sys
+
+    sys.path.insert(0, str(RULES.parent / "benchmarks"))
+    import sim_numpy
+
+    body = "target = [90, 50]\nstarts = [[10, 50, 0], [12, 50, 0]]"
+    opts = Options(coordination=False)
+    seen = run_episode(world("", body), ctl, opts).robots[0]
+    w = world("[lidar]\nsee_robots = false\n", body)
+    blind = run_episode(w, ctl, opts)
+    r0 = blind.robots[0]
+    alone = run_episode(world("", "target = [90, 50]\nstarts = [[10, 50, 0]]"), ctl,
+                        opts).robots[0]
+    assert np.array_equal(r0.lidar, alone.lidar)  # the walls only: as if alone
+    assert np.array_equal(r0.trajectory, alone.trajectory)
+    assert np.all(r0.behaviour == 1) and np.allclose(r0.trajectory[:, 1], 50.0)
+    assert r0.arrived_step is not None and r0.robot_contacts == 0
+    assert seen.lidar[0, 3] == pytest.approx(1.5)  # robot 1 ahead, 2 m - 0.5 m
+    assert not np.allclose(seen.trajectory[:, 1], 50.0)
+    poses, _ = sim_numpy.episode(w.arrays, opts.numbers(ctl.avoid_scale),
+                                 *[k.batch for k in ctl.kernels], steps=60)
+    for i, r in enumerate(blind.robots):
+        m = min(60, r.steps) + 1
+        assert np.allclose(poses[:m, i], r.trajectory[:m], atol=1e-8, rtol=0)
+
+
 def test_handcoded_switch_in_an_episode_follows_its_rule(ctl):
     from fzc.sim import baseline
 

@@ -12,7 +12,7 @@ S, FOV, R = 7, math.pi, 80.0
 W_SECTOR = FOV / S
 
 
-def make(segs=(), circs=(), solid=False, model=0, rays=16, radius=0.5):
+def make(segs=(), circs=(), solid=False, model=0, rays=16, radius=0.5, see_robots=True):
     """Arrays for a bare world: each segment its own group (or one solid polygon)."""
     segs = np.array(segs, dtype=float).reshape(-1, 4)
     if solid:
@@ -28,7 +28,7 @@ def make(segs=(), circs=(), solid=False, model=0, rays=16, radius=0.5):
                   offs=np.zeros((2, 0, 2)), targets=np.zeros((2, 2)),
                   noise=np.zeros((0, 1, S)), starts=np.zeros((1, 3)), dt=0.5, v0=1.0,
                   radius=radius, max_turn=0.17, lidar_range=R, fov=FOV, sectors=S,
-                  model=model, rays=rays, d_miss=5.0, max_steps=1)
+                  model=model, rays=rays, see_robots=see_robots, d_miss=5.0, max_steps=1)
 
 
 def scan(w, px, py, h, others=()):
@@ -147,6 +147,23 @@ def test_other_robot_is_a_disc_and_counts_as_near():
     assert L[3] == pytest.approx(11.5)  # 12 m away, radius 0.5, straight ahead
     assert near == pytest.approx(12.0)
     assert clear > R  # robots are not obstacles for the collision count
+
+
+@pytest.mark.parametrize("model", [0, 1])
+def test_robots_left_out_of_the_scan_still_count_as_near(model):
+    """[lidar] see_robots = false: another robot straight ahead is not in the
+    scan, an obstacle behind it is, and the nearest-robot distance (for the
+    contact count) is the same as when robots are seen."""
+    wall = [(-5.0, 30.0, 5.0, 30.0)]
+    seen, _, near_seen = scan(make(wall, model=model), 0.0, 0.0, math.pi / 2,
+                              others=[(0.0, 12.0)])
+    blind, clear, near = scan(make(wall, model=model, see_robots=False), 0.0, 0.0,
+                              math.pi / 2, others=[(0.0, 12.0)])
+    tol = 0.0 if model == 0 else 0.1  # sampled rays: never nearer, a little farther
+    assert 11.5 - 1e-9 <= seen[3] <= 11.5 + tol + 1e-9
+    assert 30.0 - 1e-9 <= blind[3] <= 30.0 + tol + 1e-9
+    assert near == near_seen == pytest.approx(12.0)
+    assert clear == pytest.approx(30.0)
 
 
 def test_behind_the_robot_is_not_seen():

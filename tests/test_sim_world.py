@@ -32,6 +32,9 @@ def test_defaults_are_paper_gaps():
     assert w.robot.omega_max * w.dt == pytest.approx(math.radians(10))  # 10 deg a step
     lid = w.lidar
     assert (lid.range, lid.fov, lid.sectors, lid.model) == (80.0, 180.0, 7, "exact")
+    assert lid.see_robots is True and w.arrays.see_robots is True
+    blind = parse_world("[lidar]\nsee_robots = false\n" + MINIMAL)
+    assert blind.lidar.see_robots is False and blind.arrays.see_robots is False
     assert w.scenario.d_miss == 5.0 and w.obstacles == ()
 
 
@@ -81,6 +84,10 @@ def test_shipped_worlds_match_the_paper():
      "w.toml:5: error: [[obstacle]] 1 points: 'points' does not apply to a circle obstacle"),
     ("[[obstacle]]\ntype = \"segment\"\na = [1, 1]\nb = [1, 1]\n" + MINIMAL,
      "w.toml:4: error: [[obstacle]] 1 b: degenerate segment"),
+    ("[lidar]\nsee_robots = 0\n" + MINIMAL,
+     "w.toml:2: error: [lidar] see_robots: expected true or false, got 0"),
+    ("[lidar]\nsee_robots = \"no\"\n" + MINIMAL,
+     "w.toml:2: error: [lidar] see_robots: expected true or false"),
     ("[[obstacle]]\ntype = \"square\"\n" + MINIMAL, "w.toml:2: error: [[obstacle]] 1 type: expected"),
     ("[[obstacle]]\ntype = \"circle\"\ncenter = [10, 10]\nradius = 3\n" + MINIMAL,
      "w.toml:7: error: [scenario] starts: start 1 (10, 10) is inside a circle obstacle (line 1)"),

@@ -22,7 +22,7 @@ from . import geometry as geo
 Arrays = namedtuple("Arrays", [
     "seg", "grp", "gbox", "circ", "cown", "offs", "targets", "noise", "starts",
     "dt", "v0", "radius", "max_turn", "lidar_range", "fov", "sectors", "model", "rays",
-    "d_miss", "max_steps"])
+    "see_robots", "d_miss", "max_steps"])
 
 Opts = namedtuple("Opts", [
     "switch", "coordination", "theta_max_adj", "adj_sign", "switch_dist", "stop_clear",
@@ -111,4 +111,5 @@ def world_arrays(world) -> Arrays:
         max_turn=float(world.robot.omega_max * world.dt),
         lidar_range=float(lid.range), fov=math.radians(lid.fov), sectors=int(lid.sectors),
         model=0 if lid.model == "exact" else 1, rays=int(lid.rays_per_sector),
+        see_robots=bool(lid.see_robots),
         d_miss=float(world.scenario.d_miss), max_steps=int(T))

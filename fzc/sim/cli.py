@@ -56,9 +56,12 @@ def _write(path: str, text: str) -> None:
 @click.option("--escape-after", type=click.IntRange(min=0), default=0, show_default=True,
               help="a robot no nearer the target for N steps swaps its avoidance side "
                    "(0: off, the paper's selector)")
+@click.option("--see-robots/--no-see-robots", default=None,
+              help="replace [lidar] see_robots: whether the robots show in each other's "
+                   "scans (default: the world's, true unless it says otherwise)")
 @guarded(1)
 def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed,
-        escape_after):
+        escape_after, see_robots):
     """Run WORLD.toml with the paper's control stack; print per-robot results."""
     from .scenario import Controllers, Options, run_episode
     from .world import load_world
@@ -68,13 +71,18 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     w = load_world(world, seed=seed)
     if robots is not None:
         w = w.with_robots(robots)
+    if see_robots is not None:
+        from dataclasses import replace
+
+        w = replace(w, lidar=replace(w.lidar, see_robots=see_robots))
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)
     opts = Options(switch=switch, coordination=not no_coordination, escape_after=escape_after)
     res = run_episode(w, ctl, opts, record=bool(json_out or plot_out))
     click.echo(f"{w.name}: {w.n_robots} robots, rules {rdir}, switch {switch}, "
                f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}"
-               + (f", escape after {escape_after} steps" if escape_after else ""))
+               + (f", escape after {escape_after} steps" if escape_after else "")
+               + ("" if w.lidar.see_robots else ", robots unseen by each other"))
     click.echo(res.summary())
     if json_out:
         _write(json_out, res.dumps())

@@ -167,9 +167,10 @@ def segment_distance(ax, ay, bx, by):
 @_nb
 def sense(w, t, px, py, h, me, X, Y, active, u, L):
     """Fill L (sectors) for a robot at (px, py, h) at step t, with the world w
-    (see scenario.Arrays) and the other active robots as discs. Returns
-    (clearance to obstacles and walls in all directions, >= 0; nearest other
-    robot's centre distance)."""
+    (see scenario.Arrays) and the other active robots as discs (unless the
+    world's lidar has see_robots off: then they are only measured, for the
+    contact count). Returns (clearance to obstacles and walls in all
+    directions, >= 0; nearest other robot's centre distance)."""
     S = L.shape[0]
     rng = w.lidar_range
     cull = max(rng, w.radius)
@@ -228,6 +229,8 @@ def sense(w, t, px, py, h, me, X, Y, active, u, L):
         dk = math.sqrt(cx * cx + cy * cy)
         if dk < near:
             near = dk
+        if not w.see_robots:
+            continue
         if exact:
             disc_exact(cx, cy, w.radius, u, S, L)
         else:

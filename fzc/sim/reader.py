@@ -139,6 +139,12 @@ class Table:
             raise self.fail(key, f"expected {opts}, got {_show(v)}", hint=hint)
         return v
 
+    def boolean(self, key: str, default=REQUIRED) -> bool:
+        v = self.raw(key, default)
+        if key in self.data and not isinstance(v, bool):
+            raise self.fail(key, f"expected true or false, got {_show(v)}")
+        return v
+
     def string(self, key: str, default=REQUIRED) -> str:
         v = self.raw(key, default)
         if key in self.data and not isinstance(v, str):

@@ -74,6 +74,7 @@ class Lidar:
     model: str = "exact"  # "exact" | "rays" (a check mode)
     rays_per_sector: int = 32
     noise_std: float = 0.0  # m, Gaussian, added per sector and step
+    see_robots: bool = True  # the other robots show in the scan (as discs)
 
 
 @dataclass(frozen=True)

@@ -83,7 +83,8 @@ def _lidar(t: Table) -> Lidar:
                   sectors=t.num("sectors", 7, lo=1, hi=360, integer=True),
                   model=t.choice("model", ("exact", "rays"), "exact"),
                   rays_per_sector=t.num("rays_per_sector", 32, lo=1, hi=MAX_RAYS, integer=True),
-                  noise_std=t.num("noise_std", 0.0, lo=0, unit="m"))
+                  noise_std=t.num("noise_std", 0.0, lo=0, unit="m"),
+                  see_robots=t.boolean("see_robots", True))
     if lidar.fov / lidar.sectors >= 180:
         raise t.fail("sectors", f"each sector must be narrower than 180 deg "
                                 f"(fov {lidar.fov:g} / {lidar.sectors} sectors)")
