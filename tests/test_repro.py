@@ -73,13 +73,20 @@ def test_results_are_sane(tiny_run):
     assert t1["mgapso"]["runs"] == 1 and t1["pso"]["f5"][0] is not None
     groups = {c["group"] for c in saved["eval"]["cases"]}
     assert groups == {"fig8", "teams", "noise", "baseline", "unseen", "baseline_unseen",
-                      "ablation"}
+                      "ablation", "teams_blind", "unseen_blind"}
     teams = [c for c in saved["eval"]["cases"] if c["group"] == "teams"]
     assert sorted((c["world"], c["robots"]) for c in teams) == [
         ("test_a", 2), ("test_a", 3), ("test_b", 2), ("test_b", 3)]
     for c in saved["eval"]["cases"]:
         assert 0 <= c["arrived"] <= c["robots"] and c["collisions"] >= 0
         assert c["steps"] <= 250
+    # the paper's sensing: the same teams, the robots out of each other's scans
+    cases = saved["eval"]["cases"]
+    for seen, blind in (("teams", "teams_blind"), ("unseen", "unseen_blind")):
+        a = sorted((c["world"], c["robots"]) for c in cases if c["group"] == seen)
+        assert a == sorted((c["world"], c["robots"]) for c in cases if c["group"] == blind)
+    for c in cases:
+        assert c["see_robots"] is (not c["group"].endswith("_blind")), c["group"]
     # the installed files reproduce the tuner's phase-3 objectives
     assert saved["check"]["same"]
     assert {t["target"][:12] for t in saved["targets"]} >= {"rules/traine", "Fig 8: the f"}
@@ -164,7 +171,7 @@ def test_unseen_maps_load_nearest_first():
 def _case(group, world, robots, arrived, collisions, spread, switch="fuzzy"):
     return {"group": group, "world": world, "label": f"{robots} robots", "robots": robots,
             "arrived": arrived, "collisions": collisions, "spread": spread, "switch": switch,
-            "robots_colliding": int(collisions > 0), "rules": "trained"}
+            "robots_colliding": int(collisions > 0), "rules": "trained", "robot_contacts": 0}
 
 
 def _chain(alg, f):
@@ -177,7 +184,10 @@ def test_targets_decided_from_the_numbers():
     res = {"eval": {"cases": [
         _case("teams", "test_a", 10, 10, 0, 0.5), _case("teams", "test_b", 30, 30, 0, 1.5),
         _case("fig8", "corners", 20, 20, 0, 3.0),
-        _case("unseen", "unseen_1", 10, 10, 0, 0.2)]},
+        _case("unseen", "unseen_1", 10, 10, 0, 0.2),
+        _case("teams_blind", "test_a", 10, 10, 0, 0.5),
+        _case("teams_blind", "test_b", 30, 30, 0, 0.9),
+        _case("unseen_blind", "unseen_1", 10, 9, 0, None)]},
         "train": {"chains": [_chain("mgapso", (3.0, 0.4, 430.0, 20)),
                              _chain("mgapso-plain", (3.5, 0.38, 431.0, 50)),
                              _chain("pso", (5.0, 0.6, 450.0, 50))]},
@@ -185,12 +195,14 @@ def test_targets_decided_from_the_numbers():
         "meta": {"runs": 10, "cores": 2}}
     got = {t["target"].split(":")[0].split(" ")[0]: t["met"] for t in targets(res)}
     T = targets(res)
-    assert [t["met"] for t in T] == [False, True, True, True, True, True]
+    assert [t["met"] for t in T] == [False, True, True, True, True, True, False, True]
     assert "test_b 30 (spread 1.5)" in T[0]["detail"]
+    assert "see_robots = false" in T[1]["target"] and "2 of 2 teams" in T[1]["detail"]
+    assert "unseen_1 10 (9/10 arrived)" in T[6]["detail"]
     assert got["Fig"] is True
     # f5 more than 10% worse than without interpretability: not met
     res["train"]["chains"][0] = _chain("mgapso", (3.0, 0.45, 430.0, 20))
-    assert targets(res)[3]["met"] is False
+    assert targets(res)[4]["met"] is False
 
 
 def test_cli_refuses_bad_arguments(tmp_path):

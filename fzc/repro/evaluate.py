@@ -11,6 +11,12 @@
 - Unseen maps: `unseen_world_text(k)` writes worlds with `[[generate]]`
   clutter of other seeds, densities and sizes, other targets and other start
   formations; teams of 10, 20 and 30 there.
+- The paper's sensing: the teams of the test and unseen maps again with
+  `[lidar] see_robots = false` (groups "teams_blind", "unseen_blind"). The
+  paper does not say whether its robots see each other; 30 robots arriving at
+  one point within a step (Figs 9-10) says they do not. fzc's worlds default
+  to robots that do (paper-gaps.md); docs/tuning.md ("Teammates in the scan")
+  measures what that costs.
 
 Every case is one `run_episode` with records; `summary` turns a result into
 the numbers the report prints (arrivals, spread, completion, collisions,
@@ -39,6 +45,7 @@ class Plan:
     max_steps: Optional[int] = None  # cap the episodes (tests only)
     ablation: bool = True  # hand-set / trained controllers in every combination
     validation: Tuple[int, ...] = (10, 20)  # team sizes on the validation maps (choosing rules/trained)
+    blind: bool = True  # the test and unseen teams again, robots left out of each other's scans
 
 
 def summary(res) -> Dict:
@@ -151,7 +158,8 @@ def n_unseen() -> int:
 
 
 def _world(path_or_text, name: Optional[str] = None, noise: float = 0.0,
-           robots: Optional[int] = None, max_steps: Optional[int] = None):
+           robots: Optional[int] = None, max_steps: Optional[int] = None,
+           see_robots: bool = True):
     from ..sim.world import load_world, parse_world
 
     if name is None:
@@ -162,6 +170,8 @@ def _world(path_or_text, name: Optional[str] = None, noise: float = 0.0,
         w = w.with_robots(min(robots, w.n_robots))
     if noise:
         w = replace(w, lidar=replace(w.lidar, noise_std=float(noise)))
+    if not see_robots:
+        w = replace(w, lidar=replace(w.lidar, see_robots=False))
     if max_steps is not None:
         w = replace(w, max_steps=min(w.max_steps, int(max_steps)))
     return w
@@ -190,7 +200,9 @@ class Case:
     def to_dict(self) -> Dict:
         return {"group": self.group, "world": self.world, "label": self.label,
                 "robots": self.robots, "noise": self.noise, "switch": self.switch,
-                "coordination": self.coordination, "rules": self.rules, **self.stats}
+                "coordination": self.coordination, "rules": self.rules,
+                "see_robots": self.world_obj is None or self.world_obj.lidar.see_robots,
+                **self.stats}
 
 
 def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] = None,
@@ -228,6 +240,11 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
         for n in plan.teams:
             add("teams", wname, _world(p, robots=n, max_steps=ms), f"{n} robots", ctl,
                 Options(), "trained")
+    if plan.blind:
+        for wname, p in tests:
+            for n in plan.teams:
+                add("teams_blind", wname, _world(p, robots=n, max_steps=ms, see_robots=False),
+                    f"{n} robots, unseen by each other", ctl, Options(), "trained")
     for sigma in plan.noise:
         for wname, p in tests:
             for n in plan.teams:
@@ -255,6 +272,11 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
         for n in plan.teams:
             add("unseen", name, _world(text, path, robots=n, max_steps=ms), f"{n} robots",
                 ctl, Options(), "trained")
+        if plan.blind:
+            for n in plan.teams:
+                add("unseen_blind", name,
+                    _world(text, path, robots=n, max_steps=ms, see_robots=False),
+                    f"{n} robots, unseen by each other", ctl, Options(), "trained")
         if plan.baseline:  # the hand-set rules/ on the same maps, for comparison
             for n in plan.teams:
                 add("baseline_unseen", name, _world(text, path, robots=n, max_steps=ms),

@@ -200,6 +200,14 @@ def draw(layout: Layout, evr: Dict, train: Dict, chosen: Dict, plan: Plan) -> Di
     if groups:
         figs["arrivals"] = str(F / "arrivals.png")
         fg.arrivals(groups, figs["arrivals"])
+    tb = sel("teams_blind")
+    if tb:
+        figs["teams_blind"] = str(F / "teams_blind.png")
+        fg.trajectories(tb, figs["teams_blind"], cols=min(len(tb), 3))
+        groups = {f"{w}, unseen by each other: arrival steps": sel("teams_blind", w)
+                  for w in ("test_a", "test_b")}
+        figs["arrivals_blind"] = str(F / "arrivals_blind.png")
+        fg.arrivals({k: v for k, v in groups.items() if v}, figs["arrivals_blind"])
     nz = [c for c in sel("noise") if c.robots == max(plan.teams)]
     if nz:
         figs["noise"] = str(F / "noise.png")
@@ -241,6 +249,15 @@ def _abl(cases, code):
     got = [c for c in cases if c["group"] == "ablation" and c["rules"] == code]
     return (sum(c["arrived"] for c in got), sum(c["robots"] for c in got),
             sum(c["collisions"] for c in got))
+
+
+def _team_line(cases) -> str:
+    ok = sum(c["arrived"] == c["robots"] and c["collisions"] == 0 and c["spread"] is not None
+             and c["spread"] <= 1.0 for c in cases)
+    return (f"{ok} meet the team target, {sum(c['arrived'] for c in cases)}/"
+            f"{sum(c['robots'] for c in cases)} robots arrive, "
+            f"{sum(c['collisions'] for c in cases)} collision steps, "
+            f"{sum(c['robot_contacts'] for c in cases)} robot contacts")
 
 
 def notes(results: Dict) -> list:
@@ -331,6 +348,17 @@ def notes(results: Dict) -> list:
                  + ", ".join(f"{c['world']} {c['robots']}" for c in sp)
                  + "); FLC2, trained with 4 robots, often brings 10-30 together, but not "
                    "reliably.")
+    for seen, blind, where in (("teams", "teams_blind", "test maps"),
+                               ("unseen", "unseen_blind", "unseen maps")):
+        a = [c for c in cases if c["group"] == seen]
+        b = [c for c in cases if c["group"] == blind]
+        if a and b:
+            N.append(f"**Teammates in the scan** ({where}, {len(a)} teams, the same "
+                     "controllers): with the robots seeing each other, "
+                     + _team_line(a) + "; left out of each other's scans, "
+                     + _team_line(b) + ". A teammate in the scan is an obstacle to the "
+                     "selector and the avoidance controller, so a team in transit keeps "
+                     "turning away from itself; docs/tuning.md (\"Teammates in the scan\").")
     if tr:
         N.append(f"**Robot contacts** (robot-robot overlaps) are frequent: "
                  f"{sum(c['robot_contacts'] for c in tr)} robot-steps over the six trained "

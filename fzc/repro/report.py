@@ -135,6 +135,8 @@ def targets(results: Dict) -> List[Dict]:
                             + (": failing " + ", ".join(
                                 f"{c['world']} {c['robots']} ({_why(c)})" for c in bad)
                                if bad else "")})
+    T.extend(_blind_target(results, "teams_blind", "the same teams with the robots left out "
+                                                   "of each other's lidar scans"))
     f8 = [c for c in _cases(results, "fig8") if c["switch"] == "fuzzy"]
     if f8:
         T.append({"target": "Fig 8: the fuzzy selector has no collisions on the corners map",
@@ -172,6 +174,8 @@ def targets(results: Dict) -> List[Dict]:
                             + (": failing " + ", ".join(f"{c['world']} {c['robots']} "
                                                         f"({_why(c)})" for c in bad)
                                if bad else "")})
+    T.extend(_blind_target(results, "unseen_blind", "the same unseen-map teams with the robots "
+                                                    "left out of each other's lidar scans"))
     tt = results.get("times", {})
     if "total" in tt:
         T.append({"target": "the whole reproduction within 30 minutes on 2 cores",
@@ -183,6 +187,24 @@ def targets(results: Dict) -> List[Dict]:
                             + ("" if results["meta"]["runs"] >= 10 else
                                " (fewer than 10 runs: not the full reproduction)")})
     return T
+
+
+BLIND_MODEL = ("`[lidar] see_robots = false`: the paper's model, as far as its Figs 9-10 "
+               "show it (30 robots reaching one point within a step); not a claim of its "
+               "own, since robots that do not see each other drive through each other")
+
+
+def _blind_target(results: Dict, group: str, what: str) -> List[Dict]:
+    cases = _cases(results, group)
+    if not cases:
+        return []
+    bad = [c for c in cases if not _team_ok(c)]
+    return [{"target": f"{what} ({BLIND_MODEL}): arrival, no collisions, spread <= 1 step",
+             "met": not bad,
+             "detail": f"{len(cases) - len(bad)} of {len(cases)} teams meet all three, "
+                       f"{sum(c['robot_contacts'] for c in cases)} robot contacts in all"
+                       + (": failing " + ", ".join(f"{c['world']} {c['robots']} ({_why(c)})"
+                                                   for c in bad) if bad else "")}]
 
 
 def _why(c: dict) -> str:
@@ -496,6 +518,25 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         if k in figures:
             a(f"![{k}]({_rel(figures[k], base)})")
             a("")
+    blind = _cases(results, "teams_blind")
+    if blind:
+        a("### The same teams, the robots left out of each other's scans")
+        a("")
+        a("The paper does not say whether its robots see each other. Its Figs 9-10 have "
+          "30 robots reaching one point within a step, which bodies that avoid each other "
+          "cannot do, so it reads as if they did not. fzc's worlds default to robots that "
+          "see each other as discs (paper-gaps.md); the table above is that. Here the same "
+          "controllers run with `[lidar] see_robots = false`: each robot's scan holds the "
+          "obstacles and walls only, and the robot contacts count the overlaps that "
+          "follow. docs/tuning.md (\"Teammates in the scan\") has the measurements "
+          "behind this.")
+        a("")
+        L.extend(_case_table(blind))
+        a("")
+        for k in ("teams_blind", "arrivals_blind"):
+            if k in figures:
+                a(f"![{k}]({_rel(figures[k], base)})")
+                a("")
     # ---------------------------------------------------------------- robustness
     nz = _cases(results, "noise")
     if nz:
@@ -520,6 +561,13 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
             a("The hand-set rules/ on the same maps:")
             a("")
             L.extend(_case_table(bu))
+            a("")
+        ub = _cases(results, "unseen_blind")
+        if ub:
+            a("rules/trained on the same maps, the robots left out of each other's scans "
+              "(`[lidar] see_robots = false`, as in Figs 9-10's second table):")
+            a("")
+            L.extend(_case_table(ub))
             a("")
         if "unseen" in figures:
             a(f"![unseen]({_rel(figures['unseen'], base)})")
