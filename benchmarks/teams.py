@@ -3,6 +3,7 @@
     python benchmarks/teams.py rules                  # the hand-set stack
     python benchmarks/teams.py rules build/candidate  # several folders, side by side
     python benchmarks/teams.py DIR --only val         # the validation maps alone
+    python benchmarks/teams.py DIR --no-see-robots    # robots left out of each other's scans
 
 Each folder holds flc1_avoid.fz, flc1_select.fz and flc2.fz. The cases are the 17
 teams docs/tuning.md ("Training for teams") reports: the three validation maps of
@@ -27,8 +28,18 @@ sys.path.insert(0, str(ROOT))
 GROUPS = ("val", "test", "corners")
 
 
-def cases(only=GROUPS, teams=(10, 20, 30)):
-    """(label, world, Options) for each team."""
+def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True):
+    """(label, world, Options) for each team (see_robots: [lidar] see_robots)."""
+    from dataclasses import replace
+
+    out = _cases(only, teams)
+    if see_robots:
+        return out
+    return [(label, replace(w, lidar=replace(w.lidar, see_robots=False)), o)
+            for label, w, o in out]
+
+
+def _cases(only, teams):
     from fzc.repro import evaluate as E
     from fzc.sim.scenario import Options
 
@@ -71,9 +82,11 @@ def main(argv=None) -> int:
     ap.add_argument("folders", nargs="+")
     ap.add_argument("--only", default=",".join(GROUPS),
                     help="comma-separated groups: " + ", ".join(GROUPS))
+    ap.add_argument("--no-see-robots", action="store_true",
+                    help="[lidar] see_robots = false: the robots are not in each other's scans")
     args = ap.parse_args(argv)
     only = tuple(g for g in args.only.split(",") if g)
-    team_cases = cases(only)
+    team_cases = cases(only, see_robots=not args.no_see_robots)
     from fzc.errors import FzError
 
     for folder in args.folders:
@@ -92,8 +105,9 @@ def main(argv=None) -> int:
         arrived = sum(s["arrived"] for _, s, _ in rows)
         robots = sum(s["robots"] for _, s, _ in rows)
         coll = sum(s["collisions"] for _, s, _ in rows)
+        contacts = sum(s["robot_contacts"] for _, s, _ in rows)
         print(f"  total: {sum(ok for *_, ok in rows)}/{len(rows)} teams meet the target, "
-              f"{arrived}/{robots} arrived, {coll} collision steps "
+              f"{arrived}/{robots} arrived, {coll} collision steps, {contacts} robot contacts "
               f"({time.perf_counter() - t0:.0f} s)")
     return 0
 

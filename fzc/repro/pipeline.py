@@ -254,9 +254,10 @@ def _abl(cases, code):
 def _team_line(cases) -> str:
     ok = sum(c["arrived"] == c["robots"] and c["collisions"] == 0 and c["spread"] is not None
              and c["spread"] <= 1.0 for c in cases)
-    return (f"{ok} meet the team target, {sum(c['arrived'] for c in cases)}/"
-            f"{sum(c['robots'] for c in cases)} robots arrive, "
-            f"{sum(c['collisions'] for c in cases)} collision steps, "
+    col = sum(c["collisions"] for c in cases)
+    return (f"{ok} team{'' if ok == 1 else 's'} meet{'s' if ok == 1 else ''} the target, "
+            f"{sum(c['arrived'] for c in cases)}/{sum(c['robots'] for c in cases)} robots "
+            f"arrive, {col} collision step{'' if col == 1 else 's'}, "
             f"{sum(c['robot_contacts'] for c in cases)} robot contacts")
 
 

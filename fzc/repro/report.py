@@ -189,9 +189,8 @@ def targets(results: Dict) -> List[Dict]:
     return T
 
 
-BLIND_MODEL = ("`[lidar] see_robots = false`: the paper's model, as far as its Figs 9-10 "
-               "show it (30 robots reaching one point within a step); not a claim of its "
-               "own, since robots that do not see each other drive through each other")
+BLIND_MODEL = ("`[lidar] see_robots = false`, the paper's model as its Figs 9-10 imply; "
+               "the robots then drive through each other")
 
 
 def _blind_target(results: Dict, group: str, what: str) -> List[Dict]:
@@ -525,8 +524,8 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         a("The paper does not say whether its robots see each other. Its Figs 9-10 have "
           "30 robots reaching one point within a step, which bodies that avoid each other "
           "cannot do, so it reads as if they did not. fzc's worlds default to robots that "
-          "see each other as discs (paper-gaps.md); the table above is that. Here the same "
-          "controllers run with `[lidar] see_robots = false`: each robot's scan holds the "
+          "see each other as discs (paper-gaps.md): this section's first table. Here the "
+          "same controllers run with `[lidar] see_robots = false`: each robot's scan holds the "
           "obstacles and walls only, and the robot contacts count the overlaps that "
           "follow. docs/tuning.md (\"Teammates in the scan\") has the measurements "
           "behind this.")
