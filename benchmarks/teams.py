@@ -4,6 +4,7 @@
     python benchmarks/teams.py rules build/candidate  # several folders, side by side
     python benchmarks/teams.py DIR --only val         # the validation maps alone
     python benchmarks/teams.py DIR --no-see-robots    # robots left out of each other's scans
+    python benchmarks/teams.py DIR --no-see-robots --give-way 3   # ... slowing for each other
 
 Each folder holds flc1_avoid.fz, flc1_select.fz and flc2.fz. The cases are the 17
 teams docs/tuning.md ("Training for teams") reports: the three validation maps of
@@ -28,15 +29,13 @@ sys.path.insert(0, str(ROOT))
 GROUPS = ("val", "test", "corners")
 
 
-def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True):
-    """(label, world, Options) for each team (see_robots: [lidar] see_robots)."""
+def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0):
+    """(label, world, Options) for each team (see_robots: [lidar] see_robots;
+    give_way: the episode option, m)."""
     from dataclasses import replace
 
-    out = _cases(only, teams)
-    if see_robots:
-        return out
-    return [(label, replace(w, lidar=replace(w.lidar, see_robots=False)), o)
-            for label, w, o in out]
+    return [(label, replace(w, lidar=replace(w.lidar, see_robots=see_robots)),
+             replace(o, give_way=give_way)) for label, w, o in _cases(only, teams)]
 
 
 def _cases(only, teams):
@@ -84,9 +83,11 @@ def main(argv=None) -> int:
                     help="comma-separated groups: " + ", ".join(GROUPS))
     ap.add_argument("--no-see-robots", action="store_true",
                     help="[lidar] see_robots = false: the robots are not in each other's scans")
+    ap.add_argument("--give-way", type=float, default=0.0, metavar="M",
+                    help="Options(give_way=M): slow to 0.5 v0 with a robot within M m ahead")
     args = ap.parse_args(argv)
     only = tuple(g for g in args.only.split(",") if g)
-    team_cases = cases(only, see_robots=not args.no_see_robots)
+    team_cases = cases(only, see_robots=not args.no_see_robots, give_way=args.give_way)
     from fzc.errors import FzError
 
     for folder in args.folders:

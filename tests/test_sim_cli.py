@@ -166,3 +166,20 @@ def test_see_robots_flag_replaces_the_worlds_key(tmp_path):
     assert line and "robots unseen by each other" in out
     out, line = straight(["--see-robots"], "[lidar]\nsee_robots = false\n")
     assert not line
+
+
+def test_give_way_reaches_the_episode(tmp_path):
+    p = tmp_path / "line.toml"
+    p.write_text("[world]\nsize = [100, 100]\nmax_steps = 200\n"
+                 "[scenario]\ntarget = [90, 50]\nstarts = [[10, 50, 0], [12, 50, 0]]\n")
+    out = tmp_path / "line.json"
+    args = [str(p), "--rules", str(RULES), "--no-coordination", "--no-see-robots",
+            "--json", str(out)]
+    r = CliRunner().invoke(sim, args + ["--give-way", "3"])
+    assert r.exit_code == 0 and "giving way within 3 m" in r.output
+    assert json.loads(out.read_text())["robots"][0]["speed"][0] == 0.5
+    r = CliRunner().invoke(sim, args)
+    assert r.exit_code == 0 and "giving way" not in r.output
+    assert json.loads(out.read_text())["robots"][0]["speed"][0] == 1.0
+    bad = CliRunner().invoke(sim, args + ["--give-way", "-1"])
+    assert bad.exit_code == 2 and "Traceback" not in bad.output

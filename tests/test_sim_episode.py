@@ -330,3 +330,36 @@ def test_escape_after_is_a_whole_number_of_steps(ctl, bad):
 
     with pytest.raises(FzError, match="escape_after is a whole number of steps"):
         run_episode(_pocket_world(), ctl, Options(escape_after=bad))
+
+
+def test_give_way_slows_the_robot_behind_only(ctl):
+    """give_way: robots unseen by each other, 2 m apart on one line to the
+    target. The one behind moves at 0.5 v0 while the other is within 3 m
+    ahead, then at v0 again; the one ahead never slows; off, nobody slows."""
+    body = "target = [90, 50]\nstarts = [[10, 50, 0], [12, 50, 0]]"
+    w = world("[lidar]\nsee_robots = false\n", body)
+    opts = Options(coordination=False, give_way=3.0)
+    behind, ahead = run_episode(w, ctl, opts).robots
+    assert np.all(ahead.speed == 1.0)
+    m = len(ahead.speed)  # the one ahead arrives first and leaves
+    gap = ahead.trajectory[:m, 0] - behind.trajectory[:m, 0]
+    slow = behind.speed == 0.5
+    assert slow[0] and not slow.all()
+    assert np.array_equal(slow[:m], gap < 3.0)  # exactly while within 3 m
+    assert not slow[m:].any() and np.all(behind.speed[~slow] == 1.0)
+    assert behind.robot_contacts == 0
+    free = run_episode(w, ctl, Options(coordination=False)).robots[0]
+    assert np.all(free.speed == 1.0)
+    # beside, not ahead: 2 m to the left of the heading is outside 60 degrees
+    side = world("[lidar]\nsee_robots = false\n",
+                 "target = [90, 50]\nstarts = [[10, 50, 0], [10, 52, 0]]")
+    assert np.all(run_episode(side, ctl, opts).robots[0].speed[:5] == 1.0)
+
+
+@pytest.mark.parametrize("bad", [dict(give_way=-1.0), dict(give_way=3.0, give_way_angle=0.0),
+                                 dict(give_way=3.0, give_way_angle=200.0)])
+def test_give_way_options_are_checked(ctl, bad):
+    from fzc.errors import FzError
+
+    with pytest.raises(FzError, match="give_way"):
+        run_episode(world(), ctl, Options(**bad))

@@ -56,12 +56,15 @@ def _write(path: str, text: str) -> None:
 @click.option("--escape-after", type=click.IntRange(min=0), default=0, show_default=True,
               help="a robot no nearer the target for N steps swaps its avoidance side "
                    "(0: off, the paper's selector)")
+@click.option("--give-way", type=click.FloatRange(min=0), default=0.0, show_default=True,
+              help="a robot with another within M metres ahead (60 deg either side) moves "
+                   "at 0.5 v0 (0: off)", metavar="M")
 @click.option("--see-robots/--no-see-robots", default=None,
               help="replace [lidar] see_robots: whether the robots show in each other's "
                    "scans (default: the world's, true unless it says otherwise)")
 @guarded(1)
 def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed,
-        escape_after, see_robots):
+        escape_after, give_way, see_robots):
     """Run WORLD.toml with the paper's control stack; print per-robot results."""
     from .scenario import Controllers, Options, run_episode
     from .world import load_world
@@ -77,11 +80,13 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
         w = replace(w, lidar=replace(w.lidar, see_robots=see_robots))
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)
-    opts = Options(switch=switch, coordination=not no_coordination, escape_after=escape_after)
+    opts = Options(switch=switch, coordination=not no_coordination, escape_after=escape_after,
+                   give_way=give_way)
     res = run_episode(w, ctl, opts, record=bool(json_out or plot_out))
     click.echo(f"{w.name}: {w.n_robots} robots, rules {rdir}, switch {switch}, "
                f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}"
                + (f", escape after {escape_after} steps" if escape_after else "")
+               + (f", giving way within {give_way:g} m" if give_way else "")
                + ("" if w.lidar.see_robots else ", robots unseen by each other"))
     click.echo(res.summary())
     if json_out:

@@ -18,7 +18,8 @@ One step, all robots seeing the poses of the step's start:
      seek-only) picks seek (turn toward theta_tgt, or theta_adj with FLC2) or
      avoid (the avoidance controller's heading change, degrees -> radians;
      with the fuzzy selector and escape_after, on the mirrored scan with the
-     turn negated while the robot's side is swapped);
+     turn negated while the robot's side is swapped); its speed alpha_i v0
+     (FLC2) or v0, and 0.5 v0 while it gives way (give_way) to a robot ahead;
      a controller's held outputs (`hold: yes`) keep each robot's own last value
      (FLC2's: the team's), from the output's default at the start;
   5. move (robots.step), arrival by interpolation, leave the map.
@@ -87,6 +88,21 @@ def _escape(d, best, stall, side, i, after, margin):
         side[i] = not side[i]
         stall[i] = 0
         best[i] = d
+
+
+@_nb
+def _gives_way(i, X, Y, H, active, dist, angle):
+    """give_way: another active robot's centre within dist of robot i and within
+    angle of its heading."""
+    for k in range(X.shape[0]):
+        if k == i or not active[k]:
+            continue
+        dx, dy = X[k] - X[i], Y[k] - Y[i]
+        if dx * dx + dy * dy < dist * dist:
+            rel = math.atan2(dy, dx) - H[i]
+            if abs(math.atan2(math.sin(rel), math.cos(rel))) <= angle:
+                return True
+    return False
 
 
 @_nb
@@ -239,6 +255,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 turn[i] = -out1[0] * o.avoid_scale if mirrored else out1[0] * o.avoid_scale
                 beh[i] = B_AVOID_MIRRORED if mirrored else B_AVOID
             spd[i] = alpha[i] * w.v0 if coord else w.v0
+            if o.give_way > 0.0 and _gives_way(i, X, Y, H, active, o.give_way,
+                                                o.give_way_angle):
+                spd[i] = min(spd[i], coordinator.ALPHA_LO * w.v0)
         # 5. move and arrive
         any_left = False
         for i in range(n):

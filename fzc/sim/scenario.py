@@ -49,6 +49,12 @@ class Options:
     boundary on, as the hand-coded switch's mirrored avoidance does. It breaks
     the seek-avoid cycles that trap robots in pockets (docs/tuning.md, "Escaping
     the seek-avoid cycles").
+    give_way (m; 0, the paper's, is off): a robot with another robot's centre
+    within this distance and within give_way_angle (deg) of its heading moves
+    at 0.5 v0 (the slowest FLC2 asks for) in that step, whatever its speed
+    would be; the poses are the step's start. Meant with `[lidar] see_robots =
+    false`, the robots keeping their distance by speed instead of steering
+    round each other (docs/tuning.md, "Teammates in the scan").
     """
 
     switch: str = "fuzzy"
@@ -60,6 +66,8 @@ class Options:
     d_bf: Optional[float] = None
     escape_after: int = 0
     escape_margin: float = 1.0
+    give_way: float = 0.0
+    give_way_angle: float = 60.0
 
     def numbers(self, avoid_scale: float) -> Opts:
         if self.switch not in SWITCHES:
@@ -71,6 +79,10 @@ class Options:
                           f"not {self.escape_after!r}")
         if not self.escape_margin >= 0:
             raise FzError(f"escape_margin is a distance >= 0, not {self.escape_margin!r}")
+        if not self.give_way >= 0:
+            raise FzError(f"give_way is a distance >= 0 (0: off), not {self.give_way!r}")
+        if not 0 < self.give_way_angle <= 180:
+            raise FzError(f"give_way_angle is in (0, 180] degrees, not {self.give_way_angle!r}")
         nan = math.nan
         return Opts(switch=SWITCHES[self.switch], coordination=bool(self.coordination),
                     theta_max_adj=math.radians(self.theta_max_adj),
@@ -79,7 +91,9 @@ class Options:
                     else float(self.stop_on_clearance),
                     d_bf=nan if self.d_bf is None else float(self.d_bf),
                     avoid_scale=float(avoid_scale), escape_after=int(self.escape_after),
-                    escape_margin=float(self.escape_margin))
+                    escape_margin=float(self.escape_margin),
+                    give_way=float(self.give_way),
+                    give_way_angle=math.radians(self.give_way_angle))
 
 
 def _sim_hash() -> str:
