@@ -564,7 +564,7 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         ub = _cases(results, "unseen_blind")
         if ub:
             a("rules/trained on the same maps, the robots left out of each other's scans "
-              "(`[lidar] see_robots = false`, as in Figs 9-10's second table):")
+              "(`[lidar] see_robots = false`, as in the Figs 9-10 section):")
             a("")
             L.extend(_case_table(ub))
             a("")
