@@ -42,7 +42,8 @@ def test_report_and_figures_are_written(tiny_run):
     for heading in ("## Targets", "## Table I", "## Fig 8", "## Figs 9-10",
                     "## Robustness: lidar noise", "## Maps nobody tuned on", "## Table II",
                     "## Figs 11-12", "## Where our results differ", "## What is left",
-                    "## Which trained part"):
+                    "## Which trained part",
+                    "### The same teams, the robots left out of each other's scans"):
         assert heading in text, heading
     assert "**This is a reduced run**" in text
     # every figure the report links exists, is a PNG and is not empty
