@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Callable, Dict, Optional
 
 from .evaluate import Plan
-from .report import _g
+from .report import _g, _team_ok
 
 
 @dataclass(frozen=True)
@@ -252,8 +252,7 @@ def _abl(cases, code):
 
 
 def _team_line(cases) -> str:
-    ok = sum(c["arrived"] == c["robots"] and c["collisions"] == 0 and c["spread"] is not None
-             and c["spread"] <= 1.0 for c in cases)
+    ok = sum(_team_ok(c) for c in cases)
     col = sum(c["collisions"] for c in cases)
     return (f"{ok} team{'' if ok == 1 else 's'} meet{'s' if ok == 1 else ''} the target, "
             f"{sum(c['arrived'] for c in cases)}/{sum(c['robots'] for c in cases)} robots "

@@ -127,14 +127,8 @@ def targets(results: Dict) -> List[Dict]:
     T = []
     teams = _cases(results, "teams")
     if teams:
-        bad = [c for c in teams if not _team_ok(c)]
-        T.append({"target": "rules/trained: every team of 10/20/30 on test_a and test_b "
-                            "arrives, no collisions, arrival spread <= 1 step",
-                  "met": not bad,
-                  "detail": f"{len(teams) - len(bad)} of {len(teams)} teams meet all three"
-                            + (": failing " + ", ".join(
-                                f"{c['world']} {c['robots']} ({_why(c)})" for c in bad)
-                               if bad else "")})
+        T.append(_team_target(teams, "rules/trained: every team of 10/20/30 on test_a and "
+                                     "test_b arrives, no collisions, arrival spread <= 1 step"))
     T.extend(_blind_target(results, "teams_blind", "the same teams with the robots left out "
                                                    "of each other's lidar scans"))
     f8 = [c for c in _cases(results, "fig8") if c["switch"] == "fuzzy"]
@@ -167,13 +161,8 @@ def targets(results: Dict) -> List[Dict]:
                             f"({'within' if within else 'not within'} +10%)"})
     un = _cases(results, "unseen")
     if un:
-        bad = [c for c in un if not _team_ok(c)]
-        T.append({"target": "the team claims on maps nobody tuned on (generated clutter, "
-                            "other starts and targets)", "met": not bad,
-                  "detail": f"{len(un) - len(bad)} of {len(un)} teams meet all three"
-                            + (": failing " + ", ".join(f"{c['world']} {c['robots']} "
-                                                        f"({_why(c)})" for c in bad)
-                               if bad else "")})
+        T.append(_team_target(un, "the team claims on maps nobody tuned on (generated "
+                                  "clutter, other starts and targets)"))
     T.extend(_blind_target(results, "unseen_blind", "the same unseen-map teams with the robots "
                                                     "left out of each other's lidar scans"))
     tt = results.get("times", {})
@@ -193,17 +182,22 @@ BLIND_MODEL = ("`[lidar] see_robots = false`, the paper's model as its Figs 9-10
                "the robots then drive through each other")
 
 
+def _team_target(cases: Sequence[dict], target: str, extra: str = "") -> Dict:
+    """A team target: met when every case meets all three (_team_ok)."""
+    bad = [c for c in cases if not _team_ok(c)]
+    return {"target": target, "met": not bad,
+            "detail": f"{len(cases) - len(bad)} of {len(cases)} teams meet all three{extra}"
+                      + (": failing " + ", ".join(f"{c['world']} {c['robots']} ({_why(c)})"
+                                                  for c in bad) if bad else "")}
+
+
 def _blind_target(results: Dict, group: str, what: str) -> List[Dict]:
     cases = _cases(results, group)
     if not cases:
         return []
-    bad = [c for c in cases if not _team_ok(c)]
-    return [{"target": f"{what} ({BLIND_MODEL}): arrival, no collisions, spread <= 1 step",
-             "met": not bad,
-             "detail": f"{len(cases) - len(bad)} of {len(cases)} teams meet all three, "
-                       f"{sum(c['robot_contacts'] for c in cases)} robot contacts in all"
-                       + (": failing " + ", ".join(f"{c['world']} {c['robots']} ({_why(c)})"
-                                                   for c in bad) if bad else "")}]
+    return [_team_target(cases, f"{what} ({BLIND_MODEL}): arrival, no collisions, spread "
+                                "<= 1 step",
+                         f", {sum(c['robot_contacts'] for c in cases)} robot contacts in all")]
 
 
 def _why(c: dict) -> str:
