@@ -64,15 +64,14 @@ def _cases(only, teams):
 
 def run(folder, team_cases):
     from fzc.repro import evaluate as E
+    from fzc.repro.report import _team_ok
     from fzc.sim.scenario import Controllers
 
     ctl = Controllers.from_dir(folder)
     rows = []
     for label, w, opts in team_cases:
         s = E.summary(E._run(w, ctl, opts))
-        ok = (s["arrived"] == s["robots"] and s["collisions"] == 0
-              and s["spread"] is not None and s["spread"] <= 1.0)
-        rows.append((label, s, ok))
+        rows.append((label, s, _team_ok(s)))
     return rows
 
 
