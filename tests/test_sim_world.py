@@ -43,7 +43,7 @@ def test_integers_are_numbers():
     assert w.size == (100.0, 200.0) and isinstance(w.dt, float)
 
 
-@pytest.mark.parametrize("name", ["phase1", "phase2", "phase3", "test_a", "test_b", "corners"])
+@pytest.mark.parametrize("name", sorted(p.stem for p in WORLDS.glob("*.toml")))
 def test_shipped_worlds_load(name):
     w = load_world(WORLDS / f"{name}.toml")
     assert w.name == name
