@@ -48,7 +48,11 @@ class Plan:
     blind: bool = True  # the test and unseen teams again, robots left out of each other's scans
 
 
-def summary(res) -> Dict:
+def summary(res, world=None) -> Dict:
+    """The report's numbers of one episode; with its world (and records) also how far
+    round the target the team started ("start_span", deg) and came in ("arrival_span"),
+    and the least span robots that keep apart would need for a 1-step spread
+    ("kept_apart_span"; fzc/repro/arrival.py)."""
     arr = [r.arrived_step for r in res.robots]
     d = {"robots": len(res.robots), "arrived": sum(a is not None for a in arr),
          "collisions": sum(r.collisions for r in res.robots),
@@ -61,6 +65,12 @@ def summary(res) -> Dict:
          "mean_path": sum(r.path_length for r in res.robots) / max(1, len(res.robots)),
          "min_clearance": min((r.min_clearance for r in res.robots
                                if math.isfinite(r.min_clearance)), default=None)}
+    if world is not None:
+        from .arrival import arrival_bearings, span, start_bearings, world_span
+
+        d["start_span"] = span(start_bearings(world))
+        d["arrival_span"] = span(arrival_bearings(res, world))
+        d["kept_apart_span"] = world_span(world)
     return d
 
 
@@ -218,7 +228,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
     def add(group, wname, w, label, ctl_, opts, rules, noise=0.0):
         res = _run(w, ctl_, opts)
         c = Case(group, wname, label, w.n_robots, noise, opts.switch, opts.coordination, rules,
-                 summary(res), res, w)
+                 summary(res, w), res, w)
         cases.append(c)
         s = c.stats
         log(f"  {group:8s} {wname:9s} {label:24s} arrived {s['arrived']}/{s['robots']}, "

@@ -117,6 +117,34 @@ def _cases(results, group: str, rules: Optional[str] = None) -> List[dict]:
             and (rules is None or c["rules"] == rules)]
 
 
+def _span_range(cases, key: str = "arrival_span") -> str:
+    s = [c[key] for c in cases if c.get(key) is not None]
+    return "-" if not s else f"{min(s):.0f}-{max(s):.0f} deg"
+
+
+def _span_note(seen: List[dict], blind: List[dict]) -> str:
+    """What a 1-step spread asks of robots that keep apart, beside where these teams came
+    in (the cases' "kept_apart_span" and "arrival_span", fzc/repro/arrival.py)."""
+    # one entry per team size, or more where the worlds' robots or circles differ
+    need = {(c["robots"], c["kept_apart_span"]) for c in seen + blind if "kept_apart_span" in c}
+    if not need:  # results from before the bound was recorded
+        return ""
+    parts = [("no room for " if s is None else f"{s:.0f} deg for ") + f"{n} robots"
+             for n, s in sorted(need, key=lambda p: (p[0], p[1] is None, p[1] or 0.0))]
+    ok = [c for c in blind if _team_ok(c)]
+    out = ("How far round the target a team must come in: robots that keep apart (no "
+           "robot contact) and all cross the arrival circle within one step of the first "
+           "must come in spread round the target, their bearings from it spanning at least "
+           + ", ".join(parts) + " (at the first arrival every other robot is within one "
+           "step's travel of the circle; fzc/repro/arrival.py has the bound). Seen from "
+           f"the target, the teams started within {_span_range(seen + blind, 'start_span')} "
+           f"of each other and came in over {_span_range(seen)} seeing each other and "
+           f"{_span_range(blind)} unseen")
+    if ok:
+        out += f" ({_span_range(ok)} for those meeting the target, through each other)"
+    return out + "."
+
+
 def _team_ok(c: dict) -> bool:
     return (c["arrived"] == c["robots"] and c["collisions"] == 0 and c["spread"] is not None
             and c["spread"] <= 1.0)
@@ -524,6 +552,10 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
           "follow. docs/tuning.md (\"Teammates in the scan\") has the measurements "
           "behind this.")
         a("")
+        note = _span_note(_cases(results, "teams", "trained"), blind)
+        if note:
+            a(note)
+            a("")
         L.extend(_case_table(blind))
         a("")
         for k in ("teams_blind", "arrivals_blind"):
