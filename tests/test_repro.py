@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -99,12 +100,87 @@ def test_trained_files_formatted_with_provenance(tiny_run):
     from fzc.format import format_text
 
     layout, res = tiny_run
-    for f in FILES.values():
-        p = layout.trained / f
-        text = p.read_text(encoding="utf-8")
-        assert format_text(text, str(p)) == text
-        assert "# algorithm: mgapso" in text and "# seed: 3" in text
-        fzc.load(p).compile()
+    inst = res["installed"]
+    dirs = [Path(inst["candidate"])] + ([layout.trained] if inst["ok"] else [])
+    for d in dirs:
+        for f in FILES.values():
+            p = d / f
+            text = p.read_text(encoding="utf-8")
+            assert format_text(text, str(p)) == text
+            assert "# algorithm: mgapso" in text and "# seed: 3" in text
+            fzc.load(p).compile()
+    if inst["ok"]:  # the installed files are the candidate's
+        for f in FILES.values():
+            assert (layout.trained / f).read_bytes() == (Path(inst["candidate"]) / f).read_bytes()
+
+
+def test_the_install_check_decides_what_is_installed(tiny_run, tmp_path, monkeypatch):
+    """The candidate reaches the trained folder only if compare_stacks says so; a failing
+    one leaves the folder's files as they were, and the report says it was not installed."""
+    import shutil
+
+    import fzc.repro.pipeline as P
+
+    layout, res = tiny_run
+    saved = json.loads((layout.work / "results.json").read_text(encoding="utf-8"))
+    gate = P.compare_stacks(saved["eval"]["cases"])
+    assert res["installed"]["ok"] is gate["ok"]
+    assert all((layout.trained / f).is_file() for f in FILES.values()) is gate["ok"]
+    # the same run again (its finished phases reused), the check forced to fail
+    work = tmp_path / "work"
+    shutil.copytree(layout.work / "runs", work / "runs")
+    trained = tmp_path / "trained"
+    trained.mkdir()
+    (trained / "flc2.fz").write_text("# an earlier install\n", encoding="utf-8")
+    real = P.compare_stacks
+    monkeypatch.setattr(P, "compare_stacks", lambda cases: {**real(cases), "ok": False})
+    lay = Layout(work, trained, tmp_path / "report" / "reproduction.md",
+                 tmp_path / "report" / "figures", RULES, WORLDS)
+    r2 = reproduce(lay, runs=1, budget=TINY, seed=3, plan=SMALL_PLAN, command="fzc repro (t)")
+    assert r2["installed"]["ok"] is False
+    assert sorted(p.name for p in trained.iterdir()) == ["flc2.fz"]
+    assert (trained / "flc2.fz").read_text(encoding="utf-8") == "# an earlier install\n"
+    assert all((work / "candidate" / f).is_file() for f in FILES.values())
+    text = lay.report.read_text(encoding="utf-8")
+    assert f"Installed into `{trained}`: **no**" in text
+    assert "**not met**, not installed" in text
+
+
+def _gate_case(group, world, robots, arrived, collisions, colliding, clean):
+    return {"group": group, "world": world, "robots": robots, "arrived": arrived,
+            "collisions": collisions, "robots_colliding": colliding, "arrived_clean": clean}
+
+
+def test_install_check_counts_clean_teams_and_robots():
+    from fzc.repro.pipeline import compare_stacks
+
+    # trained: one robot grinds along a wall for 40 steps, but every other team is clean;
+    # hand-set: few collision steps, and a team that does not arrive
+    cases = [_gate_case("teams", "a", 10, 10, 0, 0, 10), _gate_case("baseline", "a", 10, 10, 0, 0, 10),
+             _gate_case("teams", "b", 20, 20, 40, 1, 19), _gate_case("baseline", "b", 20, 12, 2, 1, 11),
+             _gate_case("unseen", "u", 10, 10, 0, 0, 10),
+             _gate_case("baseline_unseen", "u", 10, 9, 0, 0, 9)]
+    g = compare_stacks(cases)
+    assert g["n"] == 3 and g["ok"]
+    assert g["trained"]["clean_teams"] == 2 and g["hand"]["clean_teams"] == 1
+    assert g["trained"]["clean_robots"] == 39 and g["hand"]["clean_robots"] == 30
+    assert g["trained"]["collisions"] == 40 > g["hand"]["collisions"] == 2
+    # fewer clean robots fails it, however few the collision steps
+    cases[2] = _gate_case("teams", "b", 20, 20, 3, 3, 17)
+    cases[4] = _gate_case("unseen", "u", 10, 8, 0, 0, 8)
+    g = compare_stacks(cases)
+    assert g["trained"]["clean_robots"] == 35 and g["hand"]["clean_robots"] == 30
+    cases[0] = _gate_case("teams", "a", 10, 3, 0, 0, 3)
+    assert not compare_stacks(cases)["ok"]  # 28 clean robots against 30
+    # fewer clean teams fails it too
+    cases = [_gate_case("teams", "a", 10, 10, 1, 1, 9), _gate_case("baseline", "a", 10, 10, 0, 0, 10),
+             _gate_case("teams", "b", 10, 10, 0, 0, 10), _gate_case("baseline", "b", 10, 5, 0, 0, 5)]
+    g = compare_stacks(cases)
+    assert g["trained"]["clean_robots"] == 19 > g["hand"]["clean_robots"] == 15
+    assert g["trained"]["clean_teams"] == 1 == g["hand"]["clean_teams"] and g["ok"]
+    cases[2] = _gate_case("teams", "b", 10, 10, 2, 1, 9)
+    assert not compare_stacks(cases)["ok"]
+    assert compare_stacks([]) is None
 
 
 def test_finished_phases_are_reused(tiny_run, tmp_path):

@@ -3,8 +3,10 @@
     fzc repro [--runs 10] [--quick] [--out DIR] [--seed S] [--workers N] [--retrain]
 
 Without --out (and without --quick) it writes the repository's places:
-rules/trained/ (the chosen M-GA-PSO chain's three files), docs/reproduction.md
-and docs/figures/, with its work files in build/repro/. `--quick` (tiny
+rules/trained/ (the chosen M-GA-PSO chain's three files, if they pass the install
+check against the hand-set rules; else they stay in build/repro/candidate/ and
+rules/trained is left as it was), docs/reproduction.md and docs/figures/, with its
+work files in build/repro/. `--quick` (tiny
 budgets, 1 run unless --runs says otherwise; a few minutes) and `--out DIR`
 keep everything inside one folder (default for --quick: build/repro-quick).
 Finished phases are reused from the work folder when their settings and inputs
@@ -73,8 +75,9 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
     if not quiet:
         for t in res["targets"]:
             click.echo(f"{'met    ' if t['met'] else 'NOT MET'}  {t['target']}: {t['detail']}")
-        click.echo(f"report: {layout.report}; trained rules: {layout.trained}; "
-                   f"{res['times']['total'] / 60:.1f} min")
+        where = (f"trained rules: {layout.trained}" if res["installed"]["ok"] else
+                 f"trained rules NOT installed (install check): candidate in {layout.candidate}")
+        click.echo(f"report: {layout.report}; {where}; {res['times']['total'] / 60:.1f} min")
 
 
 if __name__ == "__main__":  # python -m fzc.repro.cli

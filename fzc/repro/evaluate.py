@@ -57,6 +57,8 @@ def summary(res, world=None) -> Dict:
     d = {"robots": len(res.robots), "arrived": sum(a is not None for a in arr),
          "collisions": sum(r.collisions for r in res.robots),
          "robots_colliding": sum(r.collisions > 0 for r in res.robots),
+         "arrived_clean": sum(r.arrived_step is not None and r.collisions == 0
+                              for r in res.robots),
          "robot_contacts": sum(r.robot_contacts for r in res.robots),
          "spread": res.arrival_spread, "completion": res.completion_step,
          "steps": res.steps,

@@ -1,11 +1,12 @@
-"""The whole reproduction: train, install, evaluate, draw, report.
+"""The whole reproduction: train, evaluate, install (if the install check passes), draw, report.
 
     from fzc.repro.pipeline import Layout, reproduce
     results = reproduce(Layout.default(quick=False), runs=10, budget=FULL, seed=0)
 
 `Layout` says where everything goes. The full reproduction (no --out) uses
-the repository's places: work files in build/repro/, the trained rules in
-rules/trained/, the report in docs/reproduction.md with its figures (and the
+the repository's places: work files in build/repro/ (the chosen stack in
+build/repro/candidate/), the trained rules in rules/trained/ when they pass the
+install check (`compare_stacks`), the report in docs/reproduction.md with its figures (and the
 generated unseen worlds, unseen_K.toml) in docs/figures/. `--quick` or
 `--out DIR` keeps everything inside one folder (DIR/runs, DIR/trained,
 DIR/reproduction.md, DIR/figures), so a quick run never touches
@@ -36,6 +37,11 @@ class Layout:
     figures: Path
     source: Path = Path("rules")  # the hand-set rule files every run starts from
     worlds: Path = Path("worlds")
+
+    @property
+    def candidate(self) -> Path:
+        """The chosen stack before the install check: installed from here if it passes."""
+        return self.work / "candidate"
 
     @classmethod
     def default(cls, quick: bool, out: Optional[str] = None, source="rules",
@@ -101,22 +107,31 @@ def reproduce(layout: Layout, runs: int, budget, seed: int = 0, plan: Plan = Pla
     for k, u in enumerate(ev._VALIDATION):  # beside the unseen maps, for the reader
         _write(layout.figures / f"{u['name']}.toml", ev.validation_world_text(k))
     chosen = pick_chain(train["chains"], "mgapso", validation)
-    install(chosen, layout.trained)
-    log(f"installed M-GA-PSO seed {chosen['seed']} into {layout.trained}")
-    check = ev.check_training(layout.trained, layout.worlds,
-                              chosen["phases"]["coordinate"]["F"])
+    # The chosen stack is written as a candidate and evaluated there; it goes into
+    # layout.trained only if it passes the install check (compare_stacks) against the
+    # hand-set rules. A candidate that fails leaves layout.trained as it was.
+    cand = layout.candidate
+    install(chosen, cand)
+    log(f"M-GA-PSO seed {chosen['seed']} written to {cand}")
+    check = ev.check_training(cand, layout.worlds, chosen["phases"]["coordinate"]["F"])
     t1 = time.perf_counter()
     log("evaluating")
-    evr = ev.evaluate(layout.trained, layout.source, layout.worlds, layout.figures, plan,
-                      log=log)
+    evr = ev.evaluate(cand, layout.source, layout.worlds, layout.figures, plan, log=log)
     if plan.ablation:
         evr["cases"] += ev.ablation(Path(chosen["dir"]) / "sim", layout.source, layout.worlds,
                                     layout.work, plan, log=log)
     t_eval = time.perf_counter() - t1
+    gate = compare_stacks([c.to_dict() for c in evr["cases"]])
+    installed = gate is None or gate["ok"]
+    if installed:
+        install(chosen, layout.trained)
+        log(f"installed M-GA-PSO seed {chosen['seed']} into {layout.trained}")
+    else:
+        log(f"not installed: the candidate fails the install check; it stays in {cand}")
     t2 = time.perf_counter()
     figs = draw(layout, evr, train, chosen, plan)
     # Table II and the set counts
-    tr_text = (layout.trained / "flc2.fz").read_text(encoding="utf-8")
+    tr_text = (cand / "flc2.fz").read_text(encoding="utf-8")
     from .report import _rules_of, _sets_of
 
     sets = _sets_of(tr_text)
@@ -137,6 +152,8 @@ def reproduce(layout: Layout, runs: int, budget, seed: int = 0, plan: Plan = Pla
                               "maps": [u["name"] for u in ev._VALIDATION],
                               "by_seed": {str(s): v for s, v in validation.items()}},
                "check": check,
+               "installed": {"ok": installed, "dir": str(layout.trained),
+                             "candidate": str(cand)},
                "eval": {"cases": [c.to_dict() for c in evr["cases"]],
                         "seconds": evr["seconds"], "unseen": evr["unseen"]},
                "table2": table2, "sets": sets_info}
@@ -217,7 +234,7 @@ def draw(layout: Layout, evr: Dict, train: Dict, chosen: Dict, plan: Plan) -> Di
         figs["unseen"] = str(F / "unseen.png")
         fg.trajectories(un, figs["unseen"], cols=min(len(un), 3))
     figs["fig11"] = str(F / "fig11_flc2_interpretable.png")
-    fg.memberships(load(layout.trained / "flc2.fz"), figs["fig11"])
+    fg.memberships(load(layout.candidate / "flc2.fz"), figs["fig11"])
     from .train import pick_chain
 
     plain = [c for c in train["chains"] if c["algorithm"] == "mgapso-plain"]
@@ -376,22 +393,32 @@ def notes(results: Dict) -> list:
                  f"({sum(c['collisions'] for c in bs)} collisions).")
     cmp_ = compare_stacks(cases)
     if cmp_:
-        N.append("**Install check** (rules/trained is kept only if, on the test maps, the "
-                 "unseen maps and corners.toml with FLC2 on, the trained stack collides no more "
-                 "often than the hand-set rules/ and no fewer robots arrive): trained "
-                 f"{cmp_['trained']['arrived']}/{cmp_['trained']['robots']} arrive, "
-                 f"{cmp_['trained']['collisions']} collision steps; hand-set "
-                 f"{cmp_['hand']['arrived']}/{cmp_['hand']['robots']} arrive, "
-                 f"{cmp_['hand']['collisions']} collision steps, over "
+        a_, b_ = cmp_["trained"], cmp_["hand"]
+        N.append("**Install check** (the candidate goes into rules/trained only if, on the "
+                 "test maps, the unseen maps and corners.toml with FLC2 on, at least as many "
+                 "teams arrive completely without an obstacle collision as with the hand-set "
+                 "rules/, and at least as many robots arrive without one; the team target "
+                 "without its spread): trained "
+                 f"{a_['clean_teams']} teams and {a_['clean_robots']}/{a_['robots']} robots "
+                 f"({a_['arrived']} arrive, {a_['colliding']} robots on "
+                 f"{a_['collisions']} collision steps); hand-set {b_['clean_teams']} teams and "
+                 f"{b_['clean_robots']}/{b_['robots']} robots ({b_['arrived']} arrive, "
+                 f"{b_['colliding']} robots on {b_['collisions']} collision steps), over "
                  f"{cmp_['n']} teams: "
-                 + ("**met**." if cmp_["ok"] else "**not met**."))
+                 + ("**met**, installed." if cmp_["ok"] else
+                    "**not met**, not installed (the candidate stays in "
+                    f"{results.get('installed', {}).get('candidate', 'the work folder')})."))
     return N
 
 
 def compare_stacks(cases) -> Optional[Dict]:
-    """The trained and hand-set stacks on the same teams (test maps, unseen maps, corners
-    with FLC2 on): arrivals and obstacle collisions summed; "ok" when the trained stack
-    has no more collisions and at least as many arrivals."""
+    """The install check: the trained and hand-set stacks on the same teams (test maps,
+    unseen maps, corners with FLC2 on). "ok" when the trained stack has at least as many
+    clean teams (every robot arrives, none collides with an obstacle: the team target
+    without its spread) and at least as many clean robots (arrived, never collided).
+    Arrivals, colliding robots and collision steps are summed beside them. A sum of
+    collision steps alone would weigh one robot grinding along a wall for 30 steps
+    like 30 robots that each touch one; the check counts what the target counts."""
     pairs = [("teams", "baseline"), ("unseen", "baseline_unseen")]
     tr, hs = [], []
     for g_t, g_h in pairs:
@@ -412,11 +439,18 @@ def compare_stacks(cases) -> Optional[Dict]:
 
     def tot(cs):
         return {"arrived": sum(c["arrived"] for c in cs), "robots": sum(c["robots"] for c in cs),
-                "collisions": sum(c["collisions"] for c in cs)}
+                "collisions": sum(c["collisions"] for c in cs),
+                "colliding": sum(c["robots_colliding"] for c in cs),
+                "clean_teams": sum(c["arrived"] == c["robots"] and c["collisions"] == 0
+                                   for c in cs),
+                # results from before "arrived_clean" was recorded: its lower bound
+                "clean_robots": sum(c.get("arrived_clean",
+                                          max(0, c["arrived"] - c["robots_colliding"]))
+                                    for c in cs)}
 
     a, b = tot(tr), tot(hs)
     return {"trained": a, "hand": b, "n": len(tr),
-            "ok": a["collisions"] <= b["collisions"] and a["arrived"] >= b["arrived"]}
+            "ok": a["clean_teams"] >= b["clean_teams"] and a["clean_robots"] >= b["clean_robots"]}
 
 
 def left(results: Dict) -> list:

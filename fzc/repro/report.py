@@ -382,6 +382,14 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
          f"they ran, this invocation spent {tt['train_wall_now']:.0f} s on training.)"
          if tt.get("reused_phases") else ""))
     a("")
+    inst = results.get("installed")
+    if inst:
+        a(f"Installed into `{inst['dir']}`: **yes** (the install check is met; below)."
+          if inst["ok"] else
+          f"Installed into `{inst['dir']}`: **no**, the candidate fails the install check "
+          f"(below) and stays in `{inst['candidate']}`; where this page says rules/trained "
+          "it means that candidate, and `fzc sim` keeps whatever that folder held before.")
+        a("")
     # ---------------------------------------------------------------- targets
     a("## Targets")
     a("")
