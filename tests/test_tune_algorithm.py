@@ -270,6 +270,7 @@ def test_two_bank_entries_breed_by_crossover():
     opt.tell(F)
     BX = opt.front()[0]
     assert len(BX) == 2
+    assert all(any(np.array_equal(b, x) for x in X) for b in BX)  # two asked points
     C = opt.ask()[opt._new]
     assert len(C) == pop - pop // 2
     lo, hi = BX.min(axis=0), BX.max(axis=0)
