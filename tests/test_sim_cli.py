@@ -183,3 +183,55 @@ def test_give_way_reaches_the_episode(tmp_path):
     assert json.loads(out.read_text())["robots"][0]["speed"][0] == 1.0
     bad = CliRunner().invoke(sim, args + ["--give-way", "-1"])
     assert bad.exit_code == 2 and "Traceback" not in bad.output
+
+
+def test_escape_after_is_bounded(small):
+    r = run(small, "--escape-after", "99999999999999999999999")
+    assert r.exit_code == 2 and "0<=x<=1000000" in r.output
+    assert "Traceback" not in r.output and "internal error" not in r.output
+    from fzc.sim.scenario import Options
+
+    with pytest.raises(Exception, match=r"escape_after is a whole number of steps in \[0, "):
+        Options(escape_after=10**30).numbers(1.0)
+
+
+def test_json_never_holds_non_finite_numbers():
+    from fzc.sim.results import EpisodeResult, RobotResult
+
+    rb = RobotResult(start=(1.0, 2.0, 0.0), arrived_step=None, collisions=0, robot_contacts=0,
+                     path_length=math.inf, final_distance=math.nan, min_clearance=1.0, steps=0)
+    d = json.loads(EpisodeResult(dt=0.5, steps=0, robots=[rb]).dumps())
+    assert d["robots"][0]["path_length"] is None and d["robots"][0]["final_distance"] is None
+
+
+def test_absurd_worlds_are_refused_with_a_line(tmp_path):
+    p = tmp_path / "huge.toml"
+    p.write_text(SMALL.format(steps=50).replace("[scenario]", "[robot]\nspeed = 1e300\n[scenario]"))
+    r = run(p, "--json", tmp_path / "o.json")
+    assert r.exit_code == 1, r.output
+    assert f"{p}:15: error: [robot] speed: must be within +-1e6 m/s" in r.output
+    assert "Traceback" not in r.output and "internal error" not in r.output
+    p.write_text(SMALL.format(steps=50).replace("size = [120, 120]", "size = [120, 120]\ndt = 100"))
+    r = run(p)
+    assert r.exit_code == 1 and f"{p}:4: error: [world] dt: one step at the top speed" in r.output
+    p.write_text(SMALL.format(steps=20).replace("size = [120, 120]", "size = [120, 120]\ndt = 1"))
+    r = run(p)
+    assert r.exit_code == 0 and f"{p}:4: warning: [world] dt: one step at the top speed" in r.output
+
+
+def test_a_bad_output_unit_says_where(tmp_path):
+    rd = tmp_path / "rules"
+    rd.mkdir()
+    for f in ("flc1_avoid.fz", "flc1_select.fz", "flc2.fz"):
+        (rd / f).write_text((RULES / f).read_text())
+    src = (rd / "flc1_avoid.fz").read_text()
+    line = next(i for i, ln in enumerate(src.splitlines(), 1) if ln.strip().startswith("output"))
+    (rd / "flc1_avoid.fz").write_text(src.replace("] deg", "] furlong", 1))
+    p = tmp_path / "w.toml"
+    p.write_text(SMALL.format(steps=10))
+    r = CliRunner().invoke(sim, [str(p), "--rules", str(rd)])
+    assert r.exit_code == 1, r.output
+    col = src.splitlines()[line - 1].index("deg") + 1
+    assert (f"{rd / 'flc1_avoid.fz'}:{line}:{col}: error: the avoidance controller's output "
+            f"unit is deg or rad, not 'furlong'") in r.output
+    assert "Traceback" not in r.output

@@ -230,3 +230,91 @@ def test_edited_worlds_fail_only_with_fzerror(text, edits):
         parse_world(text, "w.toml")
     except FzError as e:
         assert e.render().startswith("w.toml")
+
+
+# ---------------------------------------------------------------- fuzzing's finds
+BOX = "[world]\nsize = [200, 200]\n"
+TRI = "[[obstacle]]\ntype = \"polygon\"\npoints = [[100, 100], [140, 100], [120, 150]]\n"
+SC = "[scenario]\ntarget = [180, 180]\nstarts = [[20, 20, 0]]\n"
+
+
+@pytest.mark.parametrize("text, want", [
+    (BOX.replace("200, 200", "1e308, 1e308") + SC,
+     "w.toml:2: error: [world] size: must be within +-1e6 (the bound on every number"),
+    (BOX + "dt = 1e300\n" + SC, "w.toml:3: error: [world] dt: must be within +-1e6 s"),
+    ("[robot]\nspeed = 1e300\n" + SC, "w.toml:2: error: [robot] speed: must be within +-1e6 m/s"),
+    (BOX + TRI.replace("points = [[100, 100]", "points = [\n  [1e300, 100]") + SC,
+     "w.toml:6: error: [[obstacle]] 1 points: must be within +-1e6"),
+    (BOX + "[[obstacle]]\ntype = \"circle\"\ncenter = [60, 150]\nradius = 3\n"
+     "waypoints = [[1e200, 1e200]]\nspeed = 1\n" + SC,
+     "w.toml:7: error: [[obstacle]] 1 waypoints: must be within +-1e6"),
+    (BOX + "[[obstacle]]\ntype = \"circle\"\ncenter = [60, 150]\nradius = 3\n"
+     "velocity = [1e308, 0]\n" + SC, "w.toml:7: error: [[obstacle]] 1 velocity: must be within"),
+    (BOX + "dt = 100\n" + SC, "w.toml:3: error: [world] dt: one step at the top speed "
+     "(1.5 x 1 m/s x 100 s = 150 m) is longer than the lidar's range (80 m)"),
+    (BOX + "[robot]\nspeed = 200\n" + SC, "w.toml:4: error: [robot] speed: one step at the top"),
+    (BOX + "[[generate]]\ncount = 2\nshape = \"circle\"\nvertices = [3, 4]\n" + SC,
+     "w.toml:6: error: [[generate]] 1 vertices: 'vertices' does not apply to circle clutter"),
+    (BOX + TRI + SC.replace("[180, 180]", "[120, 120]"),
+     "w.toml:7: error: [scenario] target (120, 120) is inside a fixed polygon obstacle (line 3)"),
+    (BOX + TRI + SC + "[[scenario.retarget]]\nstep = 5\ntarget = [120, 110]\n",
+     "w.toml:11: error: [scenario] target (120, 110) is inside a fixed polygon obstacle"),
+    ("world = {size = [200, -200]}\n" + SC, "w.toml:1: error: [world] size: must be positive"),
+    ("world.name = \"x\"\nworld.size = [200, -200]\n" + SC,
+     "w.toml:2: error: [world] size: must be positive"),
+    (SC + "retarget = [{step = 5, target = [10, 10]},\n  {step = 9, target = [999, 1]}]\n",
+     "w.toml:5: error: [scenario] target (999, 1) is outside the box"),
+    (SC + "retarget = [{step = 5, target = [10, 10]}, {step = 3, target = [9, 1]}]\n",
+     "w.toml:4: error: [[scenario.retarget]] 2 step: steps must increase"),
+    (BOX + "[[scenario]]\ntarget = [180, 180]\nstarts = [[20, 20, 0]]\n",
+     "w.toml:3: error: [scenario]: expected a table, got an array of tables (write [scenario]"),
+    ("[[world]]\nname = \"a\"\n" + SC, "w.toml:1: error: [world]: expected a table, got an array"),
+    (BOX + "[world.extra]\nx = 1\n" + SC, "w.toml:3: error: [world]: unknown key 'extra'"),
+    (BOX + "[[obstacle]]\ntype = \"polygon\"\n"
+     "points = [[100, 100], [140, 140], [140, 100], [100, 140]]\n" + SC,
+     "w.toml:5: error: [[obstacle]] 1 points: degenerate polygon: edges 1 and 3 cross"),
+])
+def test_fuzzed_worlds_say_where(text, want):
+    assert want in error_of(text)
+
+
+def test_coarse_steps_warn_and_fine_ones_do_not():
+    w = parse_world("[world]\nsize = [100, 200]\ndt = 1\n" + MINIMAL, "w.toml")
+    (d,) = w.warnings
+    assert d.severity == "warning" and d.line == 3
+    assert "1.5 m) is at least the robot's diameter (1 m)" in d.render()
+    assert parse_world(MINIMAL).warnings == ()
+    assert parse_world("[world]\nsize = [100, 200]\n" + MINIMAL.replace(
+        "[scenario]", "[robot]\nspeed = 2\n[scenario]")).warnings[0].line == 4
+
+
+def test_an_obstacle_wholly_outside_the_box_is_a_warning():
+    poly = TRI.replace("[[100, 100], [140, 100], [120, 150]]", "[[300, 300], [340, 300], [320, 350]]")
+    w = parse_world(BOX + poly + SC, "w.toml")
+    (d,) = w.warnings
+    assert d.severity == "warning" and d.line == 3
+    assert "[[obstacle]] 1: a fixed polygon obstacle wholly outside the box" in d.render()
+    assert len(w.obstacles) == 1  # kept: harmless, the world runs
+    circle = "[[obstacle]]\ntype = \"circle\"\ncenter = [-20, 50]\nradius = 5\n"
+    assert "fixed circle obstacle wholly outside" in parse_world(BOX + circle + SC).warnings[0].render()
+    # a moving one may drive into the box: no warning; one inside: none either
+    moving = circle.replace("radius = 5\n", "radius = 5\nvelocity = [1, 0]\n")
+    assert parse_world(BOX + moving + SC).warnings == ()
+    assert parse_world(BOX + TRI + SC).warnings == ()
+
+
+def test_a_byte_order_mark_is_accepted(tmp_path):
+    p = tmp_path / "bom.toml"
+    p.write_bytes(b"\xef\xbb\xbf" + ("[world]\nsize = [100, -1]\n" + MINIMAL).encode())
+    with pytest.raises(FzError) as e:
+        load_world(p)
+    assert f"{p}:2: error: [world] size: must be positive" in e.value.render()
+    p.write_bytes(b"\xef\xbb\xbf" + MINIMAL.encode())
+    assert load_world(p).scenario.target == (90.0, 90.0)
+
+
+def test_toml_lines_inline_and_dotted():
+    L = TomlLines('a.b = [1,\n  2]\nt = {x = 1, y = [3, 4]}\n[[s]]\nr = [{k = 1},\n {k = [5, 6]}]\n')
+    assert L.key("a", 0, "b") == 1 and L.element("a", 0, "b", (1,)) == 2
+    assert L.key("t", 0, "x") == 3 and L.key("t", 0, "y") == 3
+    assert L.key("s.r", 1, "k") == 6 and L.element("s.r", 1, "k", (1,)) == 6

@@ -13,8 +13,9 @@ from pathlib import Path
 
 import click
 
-from ..cliutil import guarded, write_atomic
+from ..cliutil import echo_diags, guarded, write_atomic
 from ..errors import Diagnostic, FzError
+from .world_check import MAX_STEPS
 
 
 def default_rules(world_path: str) -> Path:
@@ -53,9 +54,11 @@ def _write(path: str, text: str) -> None:
 @click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
               help="draw the map and the trajectories (PNG)")
 @click.option("--seed", type=int, default=None, help="replace [world] seed (clutter, noise)")
-@click.option("--escape-after", type=click.IntRange(min=0), default=0, show_default=True,
+@click.option("--escape-after", type=click.IntRange(min=0, max=MAX_STEPS), default=0,
+              show_default=True,
               help="a robot no nearer the target for N steps swaps its avoidance side "
-                   "(0: off, the paper's selector)")
+                   f"(0: off, the paper's selector; at most {MAX_STEPS}, the most steps "
+                   "a world runs)")
 @click.option("--give-way", type=click.FloatRange(min=0), default=0.0, show_default=True,
               help="a robot with another within M metres ahead (60 deg either side) moves "
                    "at 0.5 v0 (0: off)", metavar="M")
@@ -72,6 +75,7 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     if seed is not None and seed < 0:
         raise FzError(Diagnostic(f"--seed must be >= 0, got {seed}", world))
     w = load_world(world, seed=seed)
+    echo_diags(w.warnings)
     if robots is not None:
         w = w.with_robots(robots)
     if see_robots is not None:

@@ -62,6 +62,14 @@ def polygon_area(pts: Sequence[Pt]) -> float:
                      for i in range(n))
 
 
+def _collinear(pts: Sequence[Pt], scale: float) -> bool:
+    """Are all points on one line (to rounding)?"""
+    x0, y0 = pts[0]
+    far = max(pts, key=lambda p: math.hypot(p[0] - x0, p[1] - y0))
+    dx, dy = far[0] - x0, far[1] - y0
+    return all(abs(cross(dx, dy, x - x0, y - y0)) <= 1e-12 * scale * scale for x, y in pts)
+
+
 def polygon_problem(pts: Sequence[Pt]) -> Optional[Tuple[int, str]]:
     """Why pts is not a simple polygon with area, as (point index or -1, message)."""
     n = len(pts)
@@ -70,8 +78,9 @@ def polygon_problem(pts: Sequence[Pt]) -> Optional[Tuple[int, str]]:
         if pts[i] == pts[j]:
             return j, f"points {i + 1} and {j + 1} coincide (a zero-length edge)"
     scale = max(max(abs(p[0]), abs(p[1])) for p in pts) or 1.0
-    if abs(polygon_area(pts)) <= 1e-12 * scale * scale:
+    if abs(polygon_area(pts)) <= 1e-12 * scale * scale and _collinear(pts, scale):
         return -1, "zero area (the points are collinear)"
+    # a zero signed area with points off one line: lobes that cancel, found below
     for i in range(n):
         a, b, c = pts[i - 1], pts[i], pts[(i + 1) % n]
         if (cross(b[0] - a[0], b[1] - a[1], c[0] - b[0], c[1] - b[1]) == 0

@@ -16,6 +16,9 @@ from ..errors import Diagnostic, FzError, did_you_mean
 from .toml_lines import TomlLines
 
 REQUIRED = object()
+# The most any non-integer number of a world may be, in size (m, s, m/s, ...): far
+# beyond any map, and small enough that no product of two of them overflows.
+MAX_MAGNITUDE = 1e6  # the messages say 1e6
 
 
 class Source:
@@ -46,8 +49,12 @@ class Table:
         self.src, self.name, self.index = src, name, index
         self.label = label or f"[{name}]"
         if not isinstance(data, dict):
-            raise src.error(f"{self.label}: expected a table, got {_show(data)}",
-                            src.lines.key("", 0, name) or src.lines.table(name, index))
+            got = (f"an array of tables (write [{name}], not [[{name}]])"
+                   if isinstance(data, list) and data and all(isinstance(d, dict) for d in data)
+                   else _show(data))
+            raise src.error(f"{self.label}: expected a table, got {got}",
+                            src.lines.find_key("", 0, name) or src.lines.table(name, index)
+                            or src.lines.table(name, 0))
         self.data: Dict[str, Any] = data
         self._used = set()
 
@@ -97,6 +104,9 @@ class Table:
             raise self.fail(key, f"must be {'>' if lo_open else '>='} {lo}{u}, got {_show(v)}", path)
         if hi is not None and v > hi:
             raise self.fail(key, f"must be <= {hi}{u}, got {_show(v)}", path)
+        if not integer and abs(v) > MAX_MAGNITUDE:
+            raise self.fail(key, f"must be within +-1e6{u} (the bound on "
+                                 f"every number of a world), got {_show(v)}", path)
         return int(v) if integer else float(v)
 
     def vec(self, key: str, n: int, default=REQUIRED, *, integer=False, what: str = ""):
@@ -157,5 +167,9 @@ class Table:
         for k in self.data:
             if k not in names:
                 raise self.src.error(f"{self.label}: unknown key '{k}'",
-                                     self.src.lines.key(self.name, self.index, k)
+                                     self.src.lines.find_key(self.name, self.index, k)
+                                     or self.src.lines.table(self._sub(k), self.index)
                                      or self.line(None), did_you_mean(k, sorted(names)))
+
+    def _sub(self, key: str) -> str:
+        return f"{self.name}.{key}" if self.name else key

@@ -26,6 +26,17 @@ def _opt(x: float) -> Optional[float]:
     return None if x != x else float(x)
 
 
+def _finite(v):
+    """v with every non-finite float replaced by None (JSON has no NaN or inf)."""
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    if isinstance(v, dict):
+        return {k: _finite(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_finite(x) for x in v]
+    return v
+
+
 @dataclass
 class RobotResult:
     start: Tuple[float, float, float]
@@ -109,7 +120,12 @@ class EpisodeResult:
                 "robots": [r.to_json() for r in self.robots]}
 
     def dumps(self) -> str:
-        return json.dumps(self.to_json(), allow_nan=False)
+        """Strict JSON: a non-finite number (none comes from a checked world) is null."""
+        d = self.to_json()
+        try:
+            return json.dumps(d, allow_nan=False)
+        except ValueError:
+            return json.dumps(_finite(d), allow_nan=False)
 
     def summary(self) -> str:
         """The table `fzc sim` prints."""

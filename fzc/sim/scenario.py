@@ -74,9 +74,12 @@ class Options:
             raise FzError(f"switch is one of {', '.join(SWITCHES)}, not {self.switch!r}")
         if self.adj_sign not in (1, -1):
             raise FzError(f"adj_sign is 1 or -1, not {self.adj_sign!r}")
-        if int(self.escape_after) != self.escape_after or self.escape_after < 0:
-            raise FzError(f"escape_after is a whole number of steps >= 0 (0: off), "
-                          f"not {self.escape_after!r}")
+        from .world_check import MAX_STEPS
+
+        if (int(self.escape_after) != self.escape_after
+                or not 0 <= self.escape_after <= MAX_STEPS):
+            raise FzError(f"escape_after is a whole number of steps in [0, {MAX_STEPS}] "
+                          f"(0: off), not {self.escape_after!r}")
         if not self.escape_margin >= 0:
             raise FzError(f"escape_margin is a distance >= 0, not {self.escape_margin!r}")
         if not self.give_way >= 0:
@@ -145,7 +148,11 @@ class Controllers:
         d = Path(rules_dir)
         mods = [load(d / f) for f in FILES]
         ks = [m.compile() for m in mods]
-        unit = mods[0].system().outputs[0].unit or "deg"
+        out = mods[0].system().outputs[0]
+        unit = out.unit or "deg"
+        if unit not in ("deg", "rad"):
+            raise FzError(_unit_diag(mods[0], out, f"the avoidance controller's output unit "
+                                                   f"is deg or rad, not {unit!r}"))
         return cls(*ks, avoid_unit=unit, names=tuple(str(d / f) for f in FILES))
 
     def _bind(self):
@@ -166,6 +173,22 @@ class Controllers:
                 idx = [int(v) for v in getattr(_module_of(k)[1], f"HOLD_{what}", ())]
                 lines.append(f"{role.upper()}_HOLD_{what} = np.array({idx!r}, dtype=np.int64)")
         return load_source(template[:a] + "\n".join(lines) + template[b:])
+
+
+def _unit_diag(mod, out, message: str) -> Diagnostic:
+    """A diagnostic at the unit of an output declaration (else at the declaration)."""
+    import re
+
+    sp = out.span
+    if sp is None:
+        return Diagnostic(message, mod.path)
+    end = mod.text.find("\n", sp.start)
+    decl = mod.text[sp.start:end if end >= 0 else len(mod.text)]
+    m = re.search(rf"\]\s*({re.escape(out.unit)})\b", decl)
+    if not m:
+        return mod._smap.diag(message, sp, width=1)
+    return mod._smap.diag(message, line=sp.line, col=sp.col + m.start(1),
+                          width=len(out.unit))
 
 
 def _records(P: int, T: int, n: int, S: int, record: bool):

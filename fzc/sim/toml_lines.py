@@ -3,9 +3,11 @@
 The world loader validates the parsed data and then asks this index where a
 table, a key or an element of an array value was written, so errors can say
 `path:line: error: ...`. The scanner knows headers (`[a.b]`, `[[a]]`), keys
-(`key = ...`, bare or quoted) and the nesting of arrays; it skips strings and
-comments. It answers 0 ("unknown") rather than guessing when the text does
-something it does not follow (dotted keys, inline tables, multi-line strings).
+(`key = ...`, bare, quoted or dotted), inline tables (`t = {k = v}`, and arrays
+of them, `t = [{...}, {...}]`, whose entries count as [[t]] entries) and the
+nesting of arrays; it skips strings and comments. It answers 0 ("unknown")
+rather than guessing when the text does something it does not follow
+(multi-line strings).
 """
 
 from __future__ import annotations
@@ -14,7 +16,13 @@ import re
 from typing import Dict, List, Optional, Tuple
 
 _HEADER = re.compile(r"^\s*(\[\[?)\s*([^\]]+?)\s*(\]\]?)\s*(#.*)?$")
-_KEY = re.compile(r"""^\s*("(?:[^"\\]|\\.)*"|'[^']*'|[A-Za-z0-9_\-]+)\s*=""")
+_PART = r"""(?:"(?:[^"\\]|\\.)*"|'[^']*'|[A-Za-z0-9_\-]+)"""
+_KEY = re.compile(rf"[ \t]*({_PART}(?:[ \t]*\.[ \t]*{_PART})*)[ \t]*=")
+_SPLIT = re.compile(rf"{_PART}")
+
+
+def _parts(dotted: str) -> List[str]:
+    return [_unquote(p) for p in _SPLIT.findall(dotted)]
 
 
 def _unquote(name: str) -> str:
@@ -37,7 +45,8 @@ class TomlLines:
             pos += len(ln) + 1
         # (table name, occurrence) -> header line; "" is the root table
         self._tables: Dict[Tuple[str, int], int] = {("", 0): 1}
-        self._keys: Dict[Tuple[str, int, str], int] = {}
+        # (table, occurrence, key) -> (line, offset just after its '=')
+        self._keys: Dict[Tuple[str, int, str], Tuple[int, int]] = {}
         self._count: Dict[str, int] = {}
         self._scan()
 
@@ -48,19 +57,107 @@ class TomlLines:
             if depth == 0:
                 m = _HEADER.match(ln)
                 if m and m.group(1) == m.group(3)[::-1].replace("]", "["):
-                    name = ".".join(_unquote(p) for p in m.group(2).split("."))
+                    name = ".".join(_parts(m.group(2)))
                     if m.group(1) == "[[":
                         occ = self._count.get(name, 0)
                         self._count[name] = occ + 1
-                    else:
-                        occ = 0
+                    else:  # a sub-table of the last [[parent]] entry counts as its entry
+                        occ = self._count.get(name.rpartition(".")[0], 1) - 1
                     table = name
                     self._tables.setdefault((table, occ), i)
                     continue
-                k = _KEY.match(ln)
-                if k:
-                    self._keys.setdefault((table, occ, _unquote(k.group(1))), i)
+                self._key_at(table, occ, self._starts[i - 1])
             depth = max(0, depth + self._bracket_delta(ln))
+
+    def _line_of(self, pos: int) -> int:
+        return self.text.count("\n", 0, pos) + 1
+
+    def _key_at(self, table: str, occ: int, pos: int) -> int:
+        """Record the `key = value` at pos (dotted keys name sub-tables; an inline
+        table's keys are followed); the offset after its value's start, or -1."""
+        k = _KEY.match(self.text, pos)
+        if not k:
+            return -1
+        parts = _parts(k.group(1))
+        line = self._line_of(pos + len(k.group(0)) - 1)
+        for j in range(1, len(parts)):
+            sub = ".".join(([table] if table else []) + parts[:j])
+            self._tables.setdefault((sub, 0), line)
+        if len(parts) > 1:
+            table, occ = ".".join(([table] if table else []) + parts[:-1]), 0
+        self._keys.setdefault((table, occ, parts[-1]), (line, k.end()))
+        self._inline(".".join(([table] if table else []) + parts[-1:]), k.end())
+        return k.end()
+
+    def _inline(self, name: str, pos: int) -> None:
+        """A value at pos that is an inline table (the table `name`) or an array
+        whose elements are inline tables (entries 0, 1, ... of `name`)."""
+        text, n = self.text, len(self.text)
+        while pos < n and text[pos] in " \t":
+            pos += 1
+        if pos >= n:
+            return
+        if text[pos] == "{":
+            self._inline_table(name, 0, pos)
+        elif text[pos] == "[":
+            idx, depth, q = 0, 0, None
+            while pos < n:
+                ch = text[pos]
+                if q:
+                    if ch == "\\" and q == '"':
+                        pos += 1
+                    elif ch == q:
+                        q = None
+                elif ch in "\"'":
+                    q = ch
+                elif ch == "#":
+                    nl = text.find("\n", pos)
+                    pos = n if nl < 0 else nl
+                    continue
+                elif ch == "[":
+                    depth += 1
+                elif ch == "]":
+                    depth -= 1
+                    if depth == 0:
+                        return
+                elif ch == "{" and depth == 1:
+                    pos = self._inline_table(name, idx, pos)
+                    idx += 1
+                    continue
+                pos += 1
+
+    def _inline_table(self, name: str, occ: int, pos: int) -> int:
+        """The inline table opening at pos: its keys recorded; the offset after its '}'."""
+        text, n = self.text, len(self.text)
+        self._tables.setdefault((name, occ), self._line_of(pos))
+        pos += 1
+        depth, q, expect_key = 0, None, True
+        while pos < n:
+            ch = text[pos]
+            if q:
+                if ch == "\\" and q == '"':
+                    pos += 1
+                elif ch == q:
+                    q = None
+            elif expect_key and depth == 0 and ch not in " \t\r\n,}":
+                end = self._key_at(name, occ, pos)
+                expect_key = False
+                if end < 0:
+                    return pos
+                pos = end
+                continue
+            elif ch in "\"'":
+                q = ch
+            elif ch in "[{":
+                depth += 1
+            elif ch in "]}":
+                if depth == 0:
+                    return pos + 1
+                depth -= 1
+            elif ch == "," and depth == 0:
+                expect_key = True
+            pos += 1
+        return pos
 
     @staticmethod
     def _bracket_delta(ln: str) -> int:
@@ -86,21 +183,21 @@ class TomlLines:
     def table(self, name: str, index: int = 0) -> int:
         return self._tables.get((name, index), 0)
 
+    def find_key(self, table: str, index: int, key: str) -> int:
+        """The line of `key = ...` in a table; 0 if it is not found."""
+        return self._keys.get((table, index, key), (0, 0))[0]
+
     def key(self, table: str, index: int, key: str) -> int:
         """The line of `key = ...` in a table (its header's line if the key is not found)."""
-        return self._keys.get((table, index, key)) or self.table(table, index)
+        return self.find_key(table, index, key) or self.table(table, index)
 
     def element(self, table: str, index: int, key: str, path: Tuple[int, ...]) -> int:
         """The line where element path[0] (then its element path[1], ...) of an array
         value starts; the key's line when the scanner cannot follow."""
-        line = self._keys.get((table, index, key))
+        line, pos = self._keys.get((table, index, key), (0, 0))
         if not line:
             return self.table(table, index)
-        text, pos = self.text, self._starts[line - 1]
-        pos = text.find("=", pos)
-        if pos < 0:
-            return line
-        found = self._walk(pos + 1, path)
+        found = self._walk(pos, path)
         return found or line
 
     def _walk(self, pos: int, path: Tuple[int, ...]) -> int:

@@ -113,6 +113,7 @@ class World:
     clutter: Tuple[Clutter, ...] = ()
     path: str = "<string>"
     text: str = field(default="", repr=False, compare=False)
+    warnings: Tuple[Diagnostic, ...] = field(default=(), repr=False, compare=False)
 
     @property
     def n_robots(self) -> int:
@@ -158,6 +159,7 @@ def parse_world(text: str, path: str = "<string>", seed: Optional[int] = None) -
     """Parse and check world TOML text (see load_world)."""
     from .world_check import build
 
+    text = text.removeprefix("\ufeff")  # a byte-order mark, as .fz files allow
     src = Source(path, text)
     try:
         data = tomllib.loads(text)

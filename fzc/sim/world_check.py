@@ -8,6 +8,7 @@ the box) follow once the obstacles, generated clutter included, are known.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Optional
 
 from ..errors import did_you_mean
@@ -16,6 +17,7 @@ from .reader import Source, Table
 from .world import Clutter, Lidar, Motion, Obstacle, Robot, Scenario, World
 
 MAX_STEPS = 1_000_000  # the per-step tables (targets, motions, noise) are built up front
+TOP_ALPHA = 1.5  # FLC2's fastest speed factor (alpha in [0.5, 1.5])
 MAX_CLUTTER, MAX_VERTICES, MAX_RAYS = 10_000, 64, 4096
 _TOP = ("world", "robot", "lidar", "obstacle", "generate", "scenario")
 _OBSTACLE_KEYS = ("type", "points", "center", "radius", "a", "b", "velocity", "waypoints",
@@ -50,6 +52,7 @@ def build(data: dict, src: Source, seed: Optional[int]) -> World:
     r.done()
 
     lidar = _lidar(Table(src, data.get("lidar", {}), "lidar"))
+    warnings = _check_step(src, w, r, dt, robot, lidar)
     obstacles = [_obstacle(Table(src, o, "obstacle", i, f"[[obstacle]] {i + 1}"))
                  for i, o in enumerate(_array(src, data, "obstacle"))]
     clutter = [_clutter(Table(src, g, "generate", i, f"[[generate]] {i + 1}"), size)
@@ -60,20 +63,43 @@ def build(data: dict, src: Source, seed: Optional[int]) -> World:
 
     world = World(name=name, size=size, scenario=scenario, dt=dt, max_steps=max_steps,
                   seed=seed, robot=robot, lidar=lidar, obstacles=tuple(obstacles),
-                  clutter=tuple(clutter))
+                  clutter=tuple(clutter), warnings=warnings)
     if clutter:
         from .generate import generate
 
         world = generate(world, src)
-    _check_places(world, src)
-    return world
+    warned = _check_places(world, src)
+    return replace(world, warnings=world.warnings + warned) if warned else world
+
+
+def _check_step(src: Source, w: Table, r: Table, dt: float, robot: Robot, lidar: Lidar):
+    """One step at FLC2's top speed (1.5 v0 dt): refused when longer than the lidar's
+    range (the robot would move further than it sees), a warning when at least the
+    robot's diameter (robots and thin walls can pass through each other unseen)."""
+    step = TOP_ALPHA * robot.speed * dt
+    # blame the key written further from its default
+    t = r if r.has("speed") and (not w.has("dt") or robot.speed >= dt / 0.5) else w
+    key = "speed" if t is r else "dt"
+    what = (f"one step at the top speed (1.5 x {robot.speed:g} m/s x {dt:g} s = "
+            f"{step:.3g} m)")
+    if step > lidar.range:
+        raise t.fail(key, f"{what} is longer than the lidar's range ({lidar.range:g} m): "
+                          f"the robots would move further than they see",
+                     hint="a smaller dt or speed")
+    if step >= 2 * robot.radius:
+        return (replace(t.fail(key, f"{what} is at least the robot's diameter "
+                                    f"({2 * robot.radius:g} m): robots and thin obstacles "
+                                    f"can pass through each other between steps",
+                               hint="a smaller dt or speed").diagnostics[0],
+                        severity="warning"),)
+    return ()
 
 
 def _array(src: Source, data: dict, key: str) -> list:
     v = data.get(key, [])
     if not isinstance(v, list):
         raise src.error(f"[{key}] must be an array of tables: write [[{key}]]",
-                        src.lines.table(key) or src.lines.key("", 0, key))
+                        src.lines.table(key) or src.lines.find_key("", 0, key) or 1)
     return v
 
 
@@ -146,8 +172,10 @@ def _clutter(t: Table, size) -> Clutter:
     region = t.vec("region", 4, None, what="[x0, y0, x1, y1] in m")
     if region is not None and not (region[0] < region[2] and region[1] < region[3]):
         raise t.fail("region", "needs x0 < x1 and y0 < y1")
-    c = Clutter(count=count, radius=rad, vertices=nv, region=region,
-                shape=t.choice("shape", ("polygon", "circle"), "polygon"),
+    shape = t.choice("shape", ("polygon", "circle"), "polygon")
+    if shape == "circle" and t.has("vertices"):
+        raise t.fail("vertices", "'vertices' does not apply to circle clutter")
+    c = Clutter(count=count, radius=rad, vertices=nv, region=region, shape=shape,
                 gap=t.num("gap", 2.0, lo=0, unit="m"),
                 clearance=t.num("clearance", 10.0, lo=0, unit="m"), line=t.line(None))
     t.done()
@@ -175,18 +203,41 @@ def _scenario(t: Table, max_steps: int) -> Scenario:
     return Scenario(target=target, starts=starts, d_miss=d_miss, retarget=tuple(retarget))
 
 
-def _check_places(world: World, src: Source) -> None:
-    """Targets in the box; every start's disc in the box, clear of obstacles and robots."""
+def _check_places(world: World, src: Source) -> tuple:
+    """Targets in the box; every start's disc in the box, clear of obstacles and robots.
+    Returns the warnings: fixed obstacles wholly outside the box (harmless, but most
+    likely a typo, so said rather than refused)."""
+    warned = []
     W, H = world.size
     sc, r = world.scenario, world.robot.radius
     lines = src.lines
     targets = [(sc.target, lines.key("scenario", 0, "target"))]
     targets += [(p, lines.key("scenario.retarget", i, "target"))
                 for i, (_, p) in enumerate(sc.retarget)]
+    for i, ob in enumerate(world.obstacles):
+        if ob.motion is None and ob.line:
+            if ob.kind == "circle":
+                (cx, cy), rr = ob.center, ob.radius
+                x0, y0, x1, y1 = cx - rr, cy - rr, cx + rr, cy + rr
+            else:
+                xs, ys = [p[0] for p in ob.points], [p[1] for p in ob.points]
+                x0, y0, x1, y1 = min(xs), min(ys), max(xs), max(ys)
+            if x1 < 0 or y1 < 0 or x0 > W or y0 > H:
+                e = src.error(f"[[obstacle]] {i + 1}: a fixed {ob.kind} obstacle wholly "
+                              f"outside the box [0, {W:g}] x [0, {H:g}] (nothing can meet "
+                              f"it: a typo?)", ob.line)
+                warned.append(replace(e.diagnostics[0], severity="warning"))
     for (x, y), line in targets:
         if not (0 <= x <= W and 0 <= y <= H):
             raise src.error(f"[scenario] target ({x:g}, {y:g}) is outside the box "
                             f"[0, {W:g}] x [0, {H:g}]", line)
+        for ob in world.obstacles:
+            if (ob.motion is None and ob.kind != "segment"
+                    and geo.obstacle_distance(ob, x, y) <= 0):
+                src_line = f" (line {ob.line})" if ob.line else " (generated)"
+                raise src.error(f"[scenario] target ({x:g}, {y:g}) is inside a fixed "
+                                f"{ob.kind} obstacle{src_line}: no robot can reach it "
+                                f"without going through the obstacle", line)
     for i, (x, y, _) in enumerate(sc.starts):
         line = lines.element("scenario", 0, "starts", (i,))
         label = f"[scenario] starts: start {i + 1} ({x:g}, {y:g})"
@@ -203,3 +254,4 @@ def _check_places(world: World, src: Source) -> None:
             xj, yj, _ = sc.starts[j]
             if math.hypot(x - xj, y - yj) < 2 * r:
                 raise src.error(f"{label} overlaps start {j + 1}", line)
+    return tuple(warned)
