@@ -38,7 +38,10 @@ def _emit(text: str, output) -> None:
     if output is None or output == "-":
         click.echo(text, nl=False)
     else:
-        write_atomic(Path(output), text)
+        try:
+            write_atomic(Path(output), text)
+        except OSError as e:
+            raise FzError(Diagnostic(f"cannot write: {e.strerror or e}", str(output)))
 
 
 @click.command("import")

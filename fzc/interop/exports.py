@@ -12,8 +12,9 @@ variable is not an option.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import List, Optional, Tuple
 
+from .. import ir
 from ..errors import Diagnostic, FzError, SourceMap
 from . import model as m
 from .from_ir import Dropped, blank_unused_operators, system_to_engine
@@ -28,25 +29,39 @@ class Exported:
     warnings: List[Diagnostic] = field(default_factory=list)
 
 
-def check_identifiers(eng: m.Engine, fmt: str, reserved=frozenset(), upper=False) -> List[str]:
-    """Names the format cannot spell (fatal): not identifiers, or reserved words."""
+def _name_span(node, name: str):
+    """Where the .fz node (a declaration, term, block, system) spells `name`, else
+    where the node is; None where neither is known."""
+    if isinstance(node, ir.Input):
+        spans = dict(zip(node.names, node.name_spans))
+        return spans.get(name) or node.span
+    return getattr(node, "name_span", None) or getattr(node, "span", None)
+
+
+def check_identifiers(eng: m.Engine, fmt: str, reserved=frozenset(), upper=False,
+                      system=None) -> List[Tuple[str, Optional[ir.Span]]]:
+    """Names the format cannot spell (fatal): not identifiers, or reserved words;
+    (message, the span of the name in the .fz file or None) each. `system`: the
+    ir.System the engine was built from, for the span of its name."""
     bad = []
 
-    def look(name: str, what: str):
+    def look(name: str, what: str, node=None):
         key = name.upper() if upper else name
+        span = _name_span(node, name) if node is not None else None
         if as_identifier(name) != name:
-            bad.append(f"the {what} name '{name}' is not an identifier, which {fmt} needs")
+            bad.append((f"the {what} name '{name}' is not an identifier, which {fmt} needs",
+                        span))
         elif key in reserved:
-            bad.append(f"the {what} name '{name}' is a reserved word in {fmt}")
+            bad.append((f"the {what} name '{name}' is a reserved word in {fmt}", span))
 
-    look(eng.name, "system")
+    look(eng.name, "system", system)
     for v in eng.inputs + eng.outputs:
-        look(v.name, "variable")
+        look(v.name, "variable", v.origin)
         for t in v.terms:
-            look(t.name, f"term (of '{v.name}')")
+            look(t.name, f"term (of '{v.name}')", t.origin or v.origin)
     for b in eng.blocks:
         if b.name:
-            look(b.name, "block")
+            look(b.name, "block", b.origin)
     return bad
 
 
@@ -54,7 +69,6 @@ def describe(eng: m.Engine, system, text: str, path: str) -> None:
     """Engine and rule block descriptions from the comments import writes for
     them: the comment line right below `system`, the one right above `block`."""
     from ..parse import parse_with_comments
-    from .. import ir
 
     _, comments = parse_with_comments(text, path)
     own = {c.line: c.text.lstrip("#").strip() for c in comments if c.own_line}
@@ -123,9 +137,9 @@ def plan(text: str, fmt: str, path: str = "<string>", system: Optional[str] = No
     describe(eng, sysm, text, path)
     dropped += _limits(fmt, eng)
     words, upper = _reserved(fmt)
-    bad = check_identifiers(eng, fmt.upper(), words, upper)
+    bad = check_identifiers(eng, fmt.upper(), words, upper, system=sysm)
     if bad:
-        raise FzError([smap.diag(b) for b in bad])
+        raise FzError([smap.diag(msg, span) for msg, span in bad])
     return eng, dropped, smap
 
 

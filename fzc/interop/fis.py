@@ -68,6 +68,7 @@ class _Reader:
         self.methods: Dict[str, Tuple[str, Pos]] = {}
         self.kind = "mamdani"
         self.rule_lines: List[Tuple[str, Pos]] = []
+        self.system_pos = Pos(1, 1)  # the [System] line
 
     def fail(self, msg: str, pos: Pos, hint: Optional[str] = None) -> FzError:
         return self.smap.error(msg, line=pos.line, col=pos.col, width=pos.width, hint=hint)
@@ -85,6 +86,8 @@ class _Reader:
             head = re.fullmatch(r"\[(System|Input\d+|Output\d+|Rules)\]", body)
             if head:
                 section = head.group(1)
+                if section == "System":
+                    self.system_pos = pos
                 var = None
                 if section.startswith(("Input", "Output")):
                     role = "input" if section.startswith("Input") else "output"
@@ -198,6 +201,10 @@ class _Reader:
         conj = self.method("AndMethod", TNORM)
         disj = self.method("OrMethod", SNORM)
         imp = self.method("ImpMethod", TNORM)
+        if self.kind == "mamdani" and "ImpMethod" not in self.methods:
+            imp = "Minimum"  # MATLAB's default (mamfis); fuzzylite would have none
+            eng.notes.append(("no ImpMethod: the implication is 'min', MATLAB's default",
+                              self.system_pos))
         agg = self.method("AggMethod", SNORM)
         defuzz = self.method("DefuzzMethod", DEFUZZ)
         for o in eng.outputs:
@@ -232,32 +239,34 @@ class _Reader:
         except RuleSyntaxError as e:
             raise self.fail(e.message, e.pos)
 
-    def _weight(self, text: str, pos: Pos) -> Tuple[str, Optional[float]]:
+    def _weight(self, text: str, pos: Pos) -> Tuple[str, Optional[float], Pos]:
+        """(the rule without its weight, the weight or None for 1, where it is)."""
         mt = re.search(r"\(\s*([^()]*?)\s*\)\s*$", text)
         if not mt:
-            return text, None
+            return text, None, pos
         w = parse_number(mt.group(1))
         if w is None:
-            return text, None
-        return text[:mt.start()], (None if w == 1.0 else w)
+            return text, None, pos
+        wpos = Pos(pos.line, pos.col + mt.start(1), max(1, len(mt.group(1))))
+        return text[:mt.start()], (None if w == 1.0 else w), wpos
 
     def text_rule(self, text: str, pos: Pos) -> m.Rule:
-        body, w = self._weight(text, pos)
+        body, w, wpos = self._weight(text, pos)
         mt = re.search(r"(?i)\bthen\b", body)
         if mt:  # `then (tip is cheap)`: drop the parentheses, keep the columns
             body = body[:mt.end()] + body[mt.end():].replace("(", " ").replace(")", " ")
         r = parse_rule(body, pos.line, pos.col, upper=True)
-        r.weight = w
+        r.weight, r.weight_pos = w, wpos
         return r
 
     def symbolic_rule(self, text: str, pos: Pos) -> m.Rule:
-        body, w = self._weight(text, pos)
+        body, w, wpos = self._weight(text, pos)
         cond, _, cons = body.partition("=>")
         cond = re.sub(r"~=", " is not ", cond)
         cond = re.sub(r"==", " is ", cond).replace("&", " and ").replace("|", " or ")
         cons = re.sub(r"=", " is ", cons).replace(",", " and ")
         r = parse_rule(f"if {cond} then {cons}", pos.line, pos.col)
-        r.weight = w
+        r.weight, r.weight_pos = w, wpos
         return r
 
     def indexed_rule(self, text: str, pos: Pos) -> m.Rule:
@@ -281,7 +290,10 @@ class _Reader:
         node: m.Node = props[0]
         for p in props[1:]:
             node = m.Op("and" if conn == "1" else "or", node, p, pos)
-        return m.Rule(node, cons, None if w == 1.0 else w, pos)
+        g = mt.group(3)
+        wpos = Pos(pos.line, pos.col + mt.start(3) + len(g) - len(g.lstrip()),
+                   max(1, len(g.strip())))
+        return m.Rule(node, cons, None if w == 1.0 else w, pos, wpos)
 
     def code(self, text: str, v: m.Variable, pos: Pos) -> Optional[m.Prop]:
         x = parse_number(text)

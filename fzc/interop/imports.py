@@ -83,6 +83,8 @@ def engine_to_system(eng: m.Engine, smap: SourceMap):
             p.error(f"two variables are named '{v.name}'", v.pos)
         seen[v.name] = v
         check_name(p, v.name, v.pos, "variable")
+    if len(seen) < len(eng.inputs) + len(eng.outputs):
+        p.raise_if_any()  # what follows goes by the names: stop at a duplicate
     kind, order, kinds = system_kind(p, eng)
     check_outside_norms(p, eng, kinds)
     uses = Uses.of(eng, kinds)

@@ -47,6 +47,7 @@ class Term:
     height: float = 1.0
     formula: Optional[str] = None
     pos: Pos = NOWHERE
+    origin: object = None  # the .fz term it came from (export), for messages
 
 
 @dataclass

@@ -25,6 +25,7 @@ from typing import Dict, List, Optional, Set, Tuple
 
 from .. import ir
 from ..format import KEYWORDS
+from ..numbers import format_number
 from . import model as m
 from .model import Pos
 from .to_ir import Problems, check_name, num
@@ -284,6 +285,10 @@ class RuleConverter:
             cons.append(ir.IsTerm(c.var, c.term, carried))
         if r.weight is not None and r.weight != r.weight:
             self.p.error("the rule weight is nan", r.weight_pos)
+            ok = False
+        elif r.weight is not None and not 0.0 <= r.weight <= 1.0:
+            self.p.error(f"a rule weight must be in [0, 1], not {format_number(r.weight)}",
+                         r.weight_pos)
             ok = False
         if not ok:
             return None
