@@ -187,3 +187,36 @@ def test_a_huge_activation_rule_count_exports_exactly(tmp_path):
     assert r.exit_code == 0, r.stderr
     assert r.stdout.count(f"  activation: Highest {BIG}\n") == 2  # b and its mirror c
     assert "  activation: First 1000 0.5\n" in r.stdout
+
+
+# ---------------------------------------------------------------- resolution bound
+
+RES_FLL = """\
+Engine: e
+InputVariable: x
+  range: 0 1
+  term: lo Triangle 0 0 1
+OutputVariable: y
+  range: 0 1
+  aggregation: Maximum
+  defuzzifier: Centroid {res}
+  term: a Triangle 0 0 1
+RuleBlock:
+  conjunction: Minimum
+  implication: Minimum
+  rule: if x is lo then y is a
+"""
+
+
+def test_an_fll_resolution_beyond_the_fz_bound_is_refused_at_its_line(tmp_path):
+    from fzc.check import MAX_RESOLUTION
+
+    src = tmp_path / "res.fll"
+    src.write_text(RES_FLL.format(res=MAX_RESOLUTION + 1))
+    r = run(import_cmd, str(src))
+    assert r.exit_code == 1
+    assert f"{src}:8:16: error: the resolution must be at most 1,000,000" in r.stderr
+    assert "importer" not in r.stderr
+    src.write_text(RES_FLL.format(res=MAX_RESOLUTION))
+    r = run(import_cmd, str(src))
+    assert r.exit_code == 0 and "resolution: 1000000" in r.stdout

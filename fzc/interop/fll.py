@@ -152,6 +152,11 @@ class _Reader:
             v.resolution = int(rest[0]) if rest else None
             if v.resolution is not None and v.resolution < 2:
                 raise self.fail("the resolution must be at least 2", pos)
+            from ..check import MAX_RESOLUTION
+
+            if v.resolution is not None and v.resolution > MAX_RESOLUTION:
+                raise self.fail(f"the resolution must be at most {MAX_RESOLUTION:,} (as in "
+                                f".fz), not {v.resolution:,}", pos)
         elif name in m.WEIGHTED:
             types = ("Automatic", "TakagiSugeno", "Tsukamoto")
             if len(rest) > 1 or (rest and rest[0] not in types):
