@@ -533,6 +533,9 @@ def _check_setting_value(ctx: Ctx, st: ir.Setting, kind: Optional[str], what: st
                 or v.value < 2:
             shown = f'"{v}"' if st.quoted else (fmt(v) if isinstance(v, ir.Num) else v)
             ctx.error(f"resolution must be a whole number >= 2, not {shown}", st.value_span)
+        elif v.value > MAX_RESOLUTION:
+            ctx.error(f"resolution must be at most {MAX_RESOLUTION:,}, not {fmt(v)}",
+                      st.value_span, hint="a few hundred points are usually plenty")
 
 
 def _check_defuzzify(ctx: Ctx, st: ir.Setting, kind: Optional[str]) -> None:
@@ -679,6 +682,8 @@ def _check_output(ctx: Ctx, scope: Scope, o: ir.Output) -> None:
                        "an output")
     _check_output_own(ctx, scope, o, own, okind)
 
+
+MAX_RESOLUTION = 1_000_000  # points of a Mamdani output's range (docs/language.md)
 
 # settings an output may give for itself, overriding the system's
 OUTPUT_OWN = ("defuzzify", "aggregation", "resolution")

@@ -7,6 +7,7 @@ may use only what comes before it).
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from typing import Dict, Iterator, List, Optional, Tuple
@@ -377,6 +378,10 @@ def _tsk_assign(ctx: Ctx, env: Env, c: ir.Assign) -> None:
     constants = 0
     seen: Dict[str, str] = {}  # input -> the name written for it
     for lt in c.terms:
+        if not math.isfinite(lt.coef.value):  # as constant(nan): nan is for default: and expect
+            what = "constant" if lt.var is None else "coefficient"
+            ctx.error(f"a consequent's {what} must be a finite number, not {fmt(lt.coef)}",
+                      lt.coef.span or lt.span)
         if lt.var is None:
             constants += 1
             if constants == 2:

@@ -181,6 +181,10 @@ def eval_(file, system_name, input_path):
     if not rows:
         raise FzError(Diagnostic("no CSV header: expected a line of input names", src, 1))
     header = [h.strip() for h in rows[0]]
+    twice = sorted({h for h in header if h and header.count(h) > 1})
+    if twice:
+        raise FzError(Diagnostic(f"the CSV header names column(s) {', '.join(twice)} more than "
+                                 "once", src, 1))
     missing = [n for n in k.inputs if n not in header]
     if missing:
         raise FzError(Diagnostic(f"the CSV header lacks input(s) {', '.join(missing)} "
@@ -190,13 +194,15 @@ def eval_(file, system_name, input_path):
     for ln, row in enumerate(rows[1:], start=2):
         if not row or all(not c.strip() for c in row):
             continue
+        if len(row) != len(header):
+            raise FzError(Diagnostic(f"row has {len(row)} fields, header has {len(header)}",
+                                     src, ln))
         vals = []
         for c in cols:
-            if c >= len(row):
-                raise FzError(Diagnostic(f"row has {len(row)} fields, header has {len(header)}",
-                                         src, ln))
             cell = row[c].strip()
             try:
+                if "_" in cell:  # float() reads '1_0' as 10: a CSV number has no underscores
+                    raise ValueError(cell)
                 vals.append(float(cell))
             except ValueError:
                 raise FzError(Diagnostic(f"'{cell}' in column {header[c]} is not a number",

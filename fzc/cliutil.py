@@ -4,6 +4,7 @@ codes without tracebacks, reading inputs, and writing files atomically."""
 from __future__ import annotations
 
 import functools
+import math
 import os
 import sys
 import tempfile
@@ -54,6 +55,17 @@ def guarded(code_on_error: int = 1):
     return deco
 
 
+class FiniteFloatRange(click.FloatRange):
+    """click.FloatRange that also refuses nan and inf: a range check alone lets nan
+    through, since every comparison with nan is false."""
+
+    def convert(self, value, param, ctx):
+        v = super().convert(value, param, ctx)
+        if not math.isfinite(v):
+            self.fail(f"{v} is not a finite number.", param, ctx)
+        return v
+
+
 def _umask() -> int:
     mask = os.umask(0o022)  # reading it means setting it: put it straight back
     os.umask(mask)
@@ -62,8 +74,22 @@ def _umask() -> int:
 
 def write_atomic(path: Path, data: Union[str, bytes]) -> None:
     """Write via a temporary file in the same folder and rename over the target:
-    readers never see half a file, and an error leaves the old file as it was."""
-    path = Path(path)
+    readers never see half a file, and an error leaves the old file as it was.
+
+    A symbolic link is written through: the file it points to is replaced (the
+    temporary file goes next to it) and the link stays. An OSError names `path`,
+    never the temporary file."""
+    given = Path(path)
+    path = Path(os.path.realpath(given)) if given.is_symlink() else given
+    try:
+        _write_atomic(path, data)
+    except OSError as e:
+        if e.errno is None:
+            raise
+        raise OSError(e.errno, e.strerror, str(given)) from None
+
+
+def _write_atomic(path: Path, data: Union[str, bytes]) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
     try:
         mode = {"mode": "wb"} if isinstance(data, bytes) else {

@@ -63,6 +63,7 @@ from bisect import bisect_right
 from typing import List, Optional, Sequence
 
 from . import ir
+from .errors import FzError, SourceMap
 from .numbers import format_number
 from .layout import _CONT_NEXT
 from .parse import Comment, grammar_text, parse_with_comments
@@ -256,12 +257,18 @@ def _bound(b: ir.Bound) -> str:
     return format_number(b.value) + ("%" if b.percent else "")
 
 
+def _pattern(p: str) -> str:
+    return ".".join(c or "``" for c in p.split("."))
+
+
 def _tune_line(t: ir.TuneLine) -> str:
     """A tune line. The parser drops backquotes from patterns, so quoting is
     harmless; it is used for the pattern `fix` (else the keyword) and for a
     line that the layout would take as a continuation of the one above (a
-    leading `*` or `and.`, see fzc/layout.py)."""
-    pats = [_quote_head(p) if p == "fix" else p for p in t.patterns]
+    leading `*` or `and.`, see fzc/layout.py). An empty component (a pair of
+    backquotes, which the parser keeps as nothing) prints as a pair of
+    backquotes again: `rule..y` would not parse."""
+    pats = [_quote_head(p) if p == "fix" else _pattern(p) for p in t.patterns]
     s = ", ".join(pats)
     if t.bounds == "range":
         s += " in range"
@@ -425,8 +432,9 @@ def _attach(root: _Stmt, comments: Sequence[Comment], lines: Optional[List[str]]
         owner.tail.append(c)
 
 
-def _render(root: _Stmt, lines: Optional[List[str]]) -> str:
-    """Statements and comments as lines, with the blank lines decided here."""
+def _render(root: _Stmt, lines: Optional[List[str]], where: Optional[list] = None) -> str:
+    """Statements and comments as lines, with the blank lines decided here.
+    `where`, if given, gets the source line of each output line (None if unknown)."""
     # rows: [level, text, first source line, last source line, opens a block]
     rows: list = []
     system_heads: list = []  # (first row of a system's leading comments, its header row)
@@ -469,10 +477,13 @@ def _render(root: _Stmt, lines: Optional[List[str]]) -> str:
         if b:
             out.append("")
         out.append("\n".join(INDENT * row[0] + part for part in row[1].split("\n")))
+        if where is not None:
+            where += [None] * b + [row[2]] * (row[1].count("\n") + 1)
     return "\n".join(out) + "\n" if out else ""
 
 
-def format_file(file: ir.File, comments: Sequence[Comment] = (), text: Optional[str] = None) -> str:
+def format_file(file: ir.File, comments: Sequence[Comment] = (), text: Optional[str] = None,
+                where: Optional[list] = None) -> str:
     """The canonical text of `file`, with `comments` placed by their lines.
 
     `text`, the source the IR and comments came from, lets blank lines be kept
@@ -483,10 +494,27 @@ def format_file(file: ir.File, comments: Sequence[Comment] = (), text: Optional[
     lines = text.split("\n") if text is not None else None
     if comments:
         _attach(root, comments, lines)
-    return _render(root, lines)
+    return _render(root, lines, where)
 
 
 def format_text(text: str, path: str = "<string>") -> str:
-    """Parse `text` and print it canonically, comments and blank lines kept."""
+    """Parse `text` and print it canonically, comments and blank lines kept.
+
+    The result is parsed again: text that would not read back (a bug of the
+    printer) is an error located at the source statement, never returned."""
     f, comments = parse_with_comments(text, path)
-    return format_file(f, comments, text)
+    where: list = []
+    out = format_file(f, comments, text, where)
+    try:
+        parse_with_comments(out, path)
+    except FzError as e:
+        d = e.diagnostics[0]
+        src = where[d.line - 1] if 1 <= d.line <= len(where) else None
+        sm = SourceMap(text, path)
+        col = 0
+        if src:
+            ln = sm.line_text(src) or ""
+            col = len(ln) - len(ln.lstrip()) + 1
+        raise sm.error(f"cannot format: the formatted text would not parse ({d.message}); "
+                       "the file is left as it is", line=src or 0, col=col)
+    return out

@@ -34,7 +34,9 @@ def _save(fig, path) -> None:
         buf = io.BytesIO()
         fig.savefig(buf, format=Path(str(path)).suffix.lstrip(".").lower() or "png")
         write_atomic(Path(str(path)), buf.getvalue())
-    except (OSError, ValueError) as e:
+    except OSError as e:
+        raise FzError(Diagnostic(f"cannot write the figure: {e.strerror or e}", str(path)))
+    except ValueError as e:
         raise FzError(Diagnostic(f"cannot write the figure: {e}", str(path)))
 
 

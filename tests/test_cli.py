@@ -185,6 +185,6 @@ def test_files_written_atomically_get_an_ordinary_mode(tmp_path):
 
 
 def test_an_error_about_no_file_names_no_file():
-    r = run("tune", str(RULES / "flc2.fz"), "--phase", "coordinate", "--pop", "1")
+    r = run("tune", str(RULES / "flc2.fz"), "--phase", "coordinate", "--seed", "-1")
     assert r.exit_code != 0
-    assert r.output.strip().splitlines()[-1] == "error: --pop must be at least 4, got 1"
+    assert r.output.strip().splitlines()[-1] == "error: --seed must be >= 0, got -1"

@@ -65,9 +65,12 @@ def decode(x: Any) -> Any:
         return [decode(v) for v in x]
     if isinstance(x, dict):
         if "__ndarray__" in x:
+            shape = x["shape"]
+            if not isinstance(shape, list) or not all(
+                    isinstance(k, int) and not isinstance(k, bool) and k >= 0 for k in shape):
+                raise ValueError(f"an array's shape is a list of sizes >= 0, not {shape!r}")
             raw = base64.b64decode(x["data"])
-            return np.frombuffer(raw, dtype=np.dtype(x["__ndarray__"])).reshape(
-                x["shape"]).copy()
+            return np.frombuffer(raw, dtype=np.dtype(x["__ndarray__"])).reshape(shape).copy()
         if "__npscalar__" in x:
             raw = base64.b64decode(x["data"])
             return np.frombuffer(raw, dtype=np.dtype(x["__npscalar__"]))[0]

@@ -25,6 +25,8 @@ import click
 from ..cliutil import guarded
 from ..errors import Diagnostic, FzError
 
+MAX_POP = 100_000  # as fzc/tune/run.py (not imported here: it pulls in numpy)
+
 PHASE_NAMES = ("avoid", "select", "coordinate")
 
 
@@ -102,8 +104,9 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
 @click.option("--algorithm", type=click.Choice(["mgapso", "mgapso-plain", "pso"]),
               default="mgapso", show_default=True,
               help="M-GA-PSO with interpretability, without it, or the PSO baseline")
-@click.option("--pop", type=int, default=50, show_default=True, help="population size")
-@click.option("--iters", type=int, default=None,
+@click.option("--pop", type=click.IntRange(4, MAX_POP), default=50, show_default=True,
+              help="population size")
+@click.option("--iters", type=click.IntRange(min=1), default=None,
               help="iterations (default: 200 for avoid and select, 100 for coordinate)")
 @click.option("--seed", type=int, default=0, show_default=True, help="the run's random seed")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
@@ -132,6 +135,10 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
         raise FzError("give --workers or --scheduler, not both")
     if workers is not None and workers < 1:
         raise FzError(f"--workers must be at least 1, got {workers}")
+    if scheduler is not None:
+        from .dist import check_address
+
+        check_address(scheduler)  # before the problem is built: a bad address fails fast
     if not Path(rules_file).exists():
         raise FzError(Diagnostic("rule file not found", rules_file))
     cfg = RunConfig(algorithm=algorithm, pop=pop, iters=ph.iters if iters is None else iters,

@@ -103,6 +103,28 @@ def _need_distributed():
     return distributed
 
 
+def check_address(address: str):
+    """A scheduler address dask can dial (tcp://HOST:PORT, HOST:PORT, tls://...), or
+    an FzError. Checked before connecting: a Client made from a malformed address
+    fails, and then hangs the exit while it closes itself at garbage collection."""
+    distributed = _need_distributed()
+    from distributed.comm.addressing import parse_address, parse_host_port
+    from distributed.comm.registry import backends
+
+    try:
+        scheme, loc = parse_address(address)
+        if scheme not in backends:
+            raise ValueError(f"unknown protocol {scheme!r}: one of {', '.join(sorted(backends))}")
+        if scheme != "inproc":
+            host, port = parse_host_port(loc)
+            if not 1 <= port <= 65535:
+                raise ValueError(f"port {port} is not from 1 to 65535")
+    except (ValueError, TypeError) as e:
+        raise FzError(f"--scheduler {address}: not a scheduler address ({e}); "
+                      "write tcp://HOST:PORT") from None
+    return distributed
+
+
 class DaskEvaluator:
     """Chunks of each population as tasks on a dask.distributed cluster.
 
@@ -116,7 +138,7 @@ class DaskEvaluator:
     def __init__(self, spec, address: Optional[str] = None, client=None,
                  chunks: Optional[int] = None, timeout: Optional[float] = 600.0,
                  connect_timeout: float = 20.0):
-        distributed = _need_distributed()
+        distributed = _need_distributed() if client is not None else check_address(address)
         self.spec = spec
         self.timeout = timeout
         self._own = client is None

@@ -52,12 +52,14 @@ import numpy as np
 
 from .. import ir
 from .. import terms as term_kinds
+from ..cliutil import FiniteFloatRange
 from ..errors import Diagnostic, FzError, SourceMap
 from .interpret import DELTA_TH, GAUSS_SCALE, RHO_CUTOFF, distance, gauss_membership
 
 KINDS = ("similar", "gap", "never_fires", "unused")
 COVERAGE = 0.5
 GRID = 201
+MAX_GRID = 100_000  # points per range: more only costs time and memory
 EPSILON = 1e-6
 _SAMPLE_BUDGET = 50_000
 _LN2 = math.sqrt(math.log(2.0))
@@ -610,15 +612,15 @@ def format_counts(counts: Dict[str, int]) -> str:
 @click.command(name="lint")
 @click.argument("files", nargs=-1, required=True, type=click.Path())
 @click.option("-s", "--system", "system_name", help="Only this system (each FILE must have it).")
-@click.option("--delta-th", type=float, default=DELTA_TH, show_default=True,
+@click.option("--delta-th", type=FiniteFloatRange(0, 1), default=DELTA_TH, show_default=True,
               help="Overlap (eq 18) above which two sets are reported as alike.")
-@click.option("--rho-cutoff", type=float, default=RHO_CUTOFF, show_default=True,
+@click.option("--rho-cutoff", type=FiniteFloatRange(min=0), default=RHO_CUTOFF, show_default=True,
               help="Distance (eq 16, range normalised to [0, 1]) under which two sets are alike.")
-@click.option("--coverage", type=float, default=COVERAGE, show_default=True,
+@click.option("--coverage", type=FiniteFloatRange(0, 1), default=COVERAGE, show_default=True,
               help="Membership some set must reach at every point of a range.")
-@click.option("--grid", type=click.IntRange(min=2), default=GRID, show_default=True,
+@click.option("--grid", type=click.IntRange(2, MAX_GRID), default=GRID, show_default=True,
               help="Points per input range for coverage and rule firing.")
-@click.option("--epsilon", type=float, default=EPSILON, show_default=True,
+@click.option("--epsilon", type=FiniteFloatRange(0, 1), default=EPSILON, show_default=True,
               help="Strength under which a rule counts as not firing.")
 def lint(files, system_name, delta_th, rho_cutoff, coverage, grid, epsilon):
     """Report sets that are hard to tell apart, coverage gaps, rules that never fire

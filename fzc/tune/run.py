@@ -39,6 +39,7 @@ from ..errors import Diagnostic, FzError
 from . import checkpoint as ckpt
 
 ALGORITHMS = ("mgapso", "mgapso-plain", "pso")
+MAX_POP = 100_000  # a larger population only exhausts memory
 FORMAT = 1  # bump when the run loop's state or outputs change meaning
 
 
@@ -62,10 +63,10 @@ class RunConfig:
         if self.algorithm not in ALGORITHMS:
             raise FzError(f"--algorithm is one of {', '.join(ALGORITHMS)}, not "
                           f"{self.algorithm!r}")
-        if self.pop < 4:
-            raise FzError(f"--pop must be at least 4, got {self.pop}")
-        if self.iters < 0:
-            raise FzError(f"--iters must be >= 0, got {self.iters}")
+        if not 4 <= self.pop <= MAX_POP:
+            raise FzError(f"--pop must be from 4 to {MAX_POP}, got {self.pop}")
+        if self.iters < 1:
+            raise FzError(f"--iters must be at least 1, got {self.iters}")
         if self.seed < 0:
             raise FzError(f"--seed must be >= 0, got {self.seed}")
 
@@ -207,7 +208,12 @@ def tune(problem, cfg: RunConfig, evaluate: Optional[Callable] = None,
         try:
             opt.load_state_dict(state["algorithm"])
             history = list(state["history"])
-            done = int(state["iteration"])
+            done = state["iteration"]
+            if isinstance(done, bool) or not isinstance(done, int) or done < 0:
+                raise ValueError(f"iteration {done!r} is not a whole number >= 0")
+            if len(history) != done or getattr(opt, "iteration", done) != done:
+                raise ValueError(f"iteration {done}, but {len(history)} history rows and the "
+                                 f"algorithm at iteration {getattr(opt, 'iteration', done)}")
         except FzError:
             raise
         except (KeyError, TypeError, ValueError) as e:

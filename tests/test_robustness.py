@@ -1,0 +1,244 @@
+"""Inputs found by fuzzing: each gets a one-line located error (or a click usage
+error), a non-zero exit and never a traceback or an internal error; files are
+written atomically, through symbolic links."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+from click.testing import CliRunner
+
+from fzc.cli import main
+
+from conftest import ROOT, RULES
+
+
+def run(*args, input=None):
+    r = CliRunner().invoke(main, [str(a) for a in args], input=input, catch_exceptions=False)
+    out = r.output + (r.stderr if r.stderr_bytes is not None else "")
+    assert "Traceback" not in out and "internal error" not in out, out
+    return r.exit_code, out
+
+
+TSK = """\
+system s: tsk {order}
+  input x in [0, 10]
+    lo = ramp(10, 0)
+  output y in [0, 10]
+  rule 1: if x is lo then y = {cons}
+"""
+
+
+# ---------------------------------------------------------------- 1: fmt and empty backquotes
+
+
+EMPTYQ = TSK.format(order=0, cons="5") + "  tune\n    rule.``.y in [0, 10]\n"
+
+
+def test_fmt_keeps_an_empty_backquoted_pattern_component(tmp_path):
+    p = tmp_path / "emptyq.fz"
+    p.write_text(EMPTYQ)
+    code, out = run("check", p)
+    assert code == 1 and f"{p}:7:5: error: no parameter matches 'rule..y'" in out
+    code, out = run("fmt", p)
+    assert code == 0, out
+    assert "rule.``.y in [0, 10]" in p.read_text()
+    code, out = run("check", p)  # the same error as before, not a parse error
+    assert code == 1 and f"{p}:7:5: error: no parameter matches" in out
+    assert "unexpected character" not in out
+
+
+def test_fmt_refuses_output_that_would_not_parse(tmp_path, monkeypatch):
+    import fzc.format as F
+
+    monkeypatch.setattr(F, "_pattern", lambda p: p)  # the printer's old bug
+    p = tmp_path / "emptyq.fz"
+    p.write_text(EMPTYQ)
+    code, out = run("fmt", p)
+    assert code == 1
+    assert f"{p}:7:5: error: cannot format: the formatted text would not parse" in out
+    assert p.read_text() == EMPTYQ
+
+
+# ---------------------------------------------------------------- 2: write through symlinks
+
+
+def test_fmt_writes_through_a_symlink(tmp_path):
+    real = tmp_path / "real.fz"
+    real.write_text(TSK.format(order=0, cons="1").replace("ramp(10, 0)", "ramp(10,0)"))
+    link = tmp_path / "link.fz"
+    link.symlink_to("real.fz")
+    code, out = run("fmt", link)
+    assert code == 0, out
+    assert link.is_symlink() and os.readlink(link) == "real.fz"
+    assert "ramp(10, 0)" in real.read_text()
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["link.fz", "real.fz"]
+
+
+def test_compile_output_through_a_symlink(tmp_path):
+    target = tmp_path / "kernel.py"
+    target.write_text("old")
+    link = tmp_path / "k.py"
+    link.symlink_to(target)
+    code, out = run("compile", RULES / "flc2.fz", "-o", link)
+    assert code == 0, out
+    assert link.is_symlink() and "old" != target.read_text()
+
+
+def test_write_atomic_errors_name_the_destination(tmp_path):
+    from fzc.cliutil import write_atomic
+
+    dest = tmp_path / "nope" / "x.png"
+    with pytest.raises(FileNotFoundError) as e:
+        write_atomic(dest, b"x")
+    assert e.value.filename == str(dest) and ".tmp" not in str(e.value)
+
+
+# ---------------------------------------------------------------- 3: nan/inf consequents
+
+
+@pytest.mark.parametrize("order, cons, col, shown", [
+    (0, "nan", 31, "constant must be a finite number, not nan"),
+    (0, "inf", 31, "constant must be a finite number, not inf"),
+    (0, "-inf", 31, "constant must be a finite number, not -inf"),
+    (1, "1 + inf*x", 33, "coefficient must be a finite number, not +inf"),
+    (1, "nan*x", 31, "coefficient must be a finite number, not nan"),
+])
+def test_non_finite_tsk_consequents_are_refused(tmp_path, order, cons, col, shown):
+    p = tmp_path / "c.fz"
+    p.write_text(TSK.format(order=order, cons=cons))
+    code, out = run("check", p)
+    assert code == 1 and f"{p}:5:{col}: error: a consequent's {shown}" in out, out
+
+
+# ---------------------------------------------------------------- 4: resolution
+
+
+def test_an_absurd_resolution_is_refused(tmp_path):
+    p = tmp_path / "r.fz"
+    p.write_text("system s: mamdani\n  resolution: 999999999999\n  input x in [0, 10]\n"
+                 "    lo = ramp(10, 0)\n  output y in [0, 10]\n    t = triangle(0, 5, 10)\n"
+                 "  rule 1: if x is lo then y is t\n  expect x = 1 -> y in [0, 10]\n")
+    for cmd in ("check", "test"):
+        code, out = run(cmd, p)
+        assert code == 1 and f"{p}:2:15: error: resolution must be at most 1,000,000" in out
+    p.write_text(p.read_text().replace("999999999999", "1000000"))
+    assert run("check", p)[0] == 0
+
+
+# ---------------------------------------------------------------- 5: lint options
+
+
+@pytest.mark.parametrize("opt", [
+    ["--delta-th", "nan"], ["--delta-th", "-5"], ["--delta-th", "1.5"],
+    ["--coverage", "nan"], ["--coverage", "2"], ["--epsilon", "-1"], ["--epsilon", "nan"],
+    ["--rho-cutoff", "inf"], ["--rho-cutoff", "-0.1"], ["--grid", "100000000"],
+])
+def test_lint_refuses_nonsense_options(opt):
+    code, out = run("lint", RULES / "flc2.fz", *opt)
+    assert code == 2 and f"Invalid value for '{opt[0]}'" in out, out
+
+
+# ---------------------------------------------------------------- 6: eval CSV
+
+
+@pytest.mark.parametrize("csv, line, message", [
+    ("x\n1_0\n", 2, "'1_0' in column x is not a number"),
+    ("x,z\n1,2\n3,4,5\n", 3, "row has 3 fields, header has 2"),
+    ("x,z\n1\n", 2, "row has 1 fields, header has 2"),
+    ("x,x\n1,2\n", 1, "the CSV header names column(s) x more than once"),
+])
+def test_eval_csv_mistakes_are_located(tmp_path, csv, line, message):
+    p = tmp_path / "s.fz"
+    p.write_text(TSK.format(order=0, cons="1"))
+    c = tmp_path / "in.csv"
+    c.write_text(csv)
+    code, out = run("eval", p, "-i", c)
+    assert code == 1 and f"{c}:{line}: error: {message}" in out, out
+    code, out = run("eval", p, "-i", "-", input=csv)
+    assert code == 1 and f"<stdin>:{line}: error: {message}" in out, out
+
+
+# ---------------------------------------------------------------- 7-9: tune
+
+
+def tune_args(out, *more, pop=4, iters=1):
+    return ["tune", RULES / "flc2.fz", "--phase", "coordinate", "--world",
+            ROOT / "worlds" / "phase3.toml", "--rules", RULES, "--pop", pop, "--iters", iters,
+            "--seed", 1, "--out", out, "--quiet", *more]
+
+
+@pytest.mark.parametrize("pop, iters, message", [
+    (4, 0, "Invalid value for '--iters'"),
+    (4, -1, "Invalid value for '--iters'"),
+    ("99999999999999999999", 1, "Invalid value for '--pop'"),
+    (100001, 1, "Invalid value for '--pop'"),
+])
+def test_tune_bounds_pop_and_iters(tmp_path, pop, iters, message):
+    code, out = run(*tune_args(tmp_path / "o.fz", pop=pop, iters=iters))
+    assert code == 2 and message in out, out
+    assert not (tmp_path / "o.fz").exists()
+
+
+def test_the_cli_and_the_run_loop_agree_on_the_population_bound():
+    from fzc.tune import cli, run as r
+
+    assert cli.MAX_POP == r.MAX_POP
+
+
+def _damage(path, how):
+    doc = json.loads(path.read_text())
+    st = doc["state"]
+    if how == "iteration":
+        st["iteration"] = -5
+    elif how == "iteration-mismatch":
+        st["iteration"] = 0
+    else:
+        st["algorithm"]["X"]["shape"] = [-4, st["algorithm"]["X"]["shape"][1]]
+    path.write_text(json.dumps(doc))
+
+
+@pytest.mark.parametrize("how, message", [
+    ("iteration", "iteration -5 is not a whole number >= 0"),
+    ("iteration-mismatch", "iteration 0, but 1 history rows"),
+    ("shape", "an array's shape is a list of sizes >= 0, not [-4, 120]"),
+])
+def test_a_damaged_checkpoint_is_refused(tmp_path, how, message):
+    out = tmp_path / "o.fz"
+    code, text = run(*tune_args(out))
+    assert code == 0, text
+    ck = tmp_path / "o.checkpoint.json"
+    _damage(ck, how)
+    before = ck.read_bytes()
+    code, text = run(*tune_args(out, "--resume", iters=2))
+    assert code == 1 and f"{ck}: error: damaged checkpoint: {message}" in text, text
+    assert ck.read_bytes() == before
+
+
+@pytest.mark.parametrize("address, message", [
+    ("garbage", "missing port number"),
+    ("tcp://host:notaport", "invalid literal"),
+    ("foo://host:1", "unknown protocol 'foo'"),
+    ("tcp://host:0", "port 0 is not from 1 to 65535"),
+])
+def test_a_malformed_scheduler_address_fails_fast(tmp_path, address, message):
+    pytest.importorskip("distributed")
+    import time
+
+    t = time.perf_counter()
+    code, out = run(*tune_args(tmp_path / "o.fz", "--scheduler", address))
+    assert code == 1 and f"error: --scheduler {address}: not a scheduler address" in out
+    assert message in out and time.perf_counter() - t < 10
+
+
+# ---------------------------------------------------------------- 10: plot errors
+
+
+def test_plot_write_error_names_the_destination(tmp_path):
+    dest = tmp_path / "nope" / "x.png"
+    code, out = run("plot", RULES / "flc2.fz", "-o", dest)
+    assert code == 1
+    assert f"{dest}: error: cannot write the figure: No such file or directory" in out
+    assert ".tmp" not in out
