@@ -189,7 +189,9 @@ def plot_world(world, result=None, path=None, title: Optional[str] = None) -> No
     from matplotlib.patches import Circle, Rectangle
 
     W, H = world.size
-    fig = _figure(7.0, 7.0 * H / W if W else 7.0)
+    # the figure follows the box's proportions, within 1:4 either way (a long thin box
+    # would otherwise give a figure of no height); the axes keep the true aspect
+    fig = _figure(7.0, 7.0 * min(4.0, max(0.25, H / W)) if W else 7.0)
     ax = fig.add_subplot(1, 1, 1)
     ax.add_patch(Rectangle((0, 0), W, H, fill=False, lw=1.5, edgecolor="k"))
     _draw_obstacles(ax, world)

@@ -91,6 +91,25 @@ def test_plot_writes_a_png(small, tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_plot_of_a_long_thin_box(tmp_path):
+    """The figure keeps to 1:4 proportions: a 1e6 x 200 m box used to give a figure of
+    no height and 'cannot write empty image'."""
+    import warnings
+
+    from PIL import Image
+
+    w = tmp_path / "thin.toml"
+    w.write_text("[world]\nsize = [1000000, 200]\n[scenario]\ntarget = [180, 180]\n"
+                 "starts = [[20, 20, 0]]\n")
+    out = tmp_path / "thin.png"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = run(w, "--plot", out)
+    assert r.exit_code == 0, r.output
+    width, height = Image.open(out).size
+    assert width >= 4 * height * 0.9 and height > 50
+
+
 def test_bad_input_exits_non_zero_without_a_traceback(small, tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(SMALL.format(steps=600).replace("radius = 4", "radius = -4"))
