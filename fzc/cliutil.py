@@ -44,6 +44,13 @@ def guarded(code_on_error: int = 1):
             except RecursionError:
                 click.echo("fzc: error: input nests too deeply", err=True)
                 sys.exit(code_on_error)
+            except BrokenPipeError:
+                # the reader went away (`fzc sim ... | head`): stop quietly, as a
+                # program killed by SIGPIPE does; stdout to /dev/null so that the
+                # interpreter's last flush does not fail again
+                devnull = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(devnull, sys.stdout.fileno())
+                sys.exit(141)
             except Exception as e:  # a bug of ours: say so in one line, no traceback
                 click.echo(f"fzc: internal error: {type(e).__name__}: {e}", err=True)
                 if os.environ.get("FZC_DEBUG"):

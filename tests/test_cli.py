@@ -167,6 +167,20 @@ def test_console_script_runs():
     assert out.returncode == 0 and fzc.__version__ in out.stdout
 
 
+@pytest.mark.parametrize("args", [["check", str(RULES / "flc2.fz")],
+                                  ["sim", str(RULES.parent / "worlds" / "phase3.toml"),
+                                   "--robots", "1", "--rules", str(RULES)]])
+def test_a_reader_that_goes_away_stops_fzc_quietly(args):
+    """`fzc ... | head`: the pipe closes before fzc writes; exit 141 (as SIGPIPE) with
+    nothing on stderr, not an internal error."""
+    p = subprocess.Popen([sys.executable, "-m", "fzc"] + args, cwd=RULES.parent,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()  # the reader is gone before the first line
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=120) == 141
+    assert err == "", err
+
+
 def test_files_written_atomically_get_an_ordinary_mode(tmp_path):
     from fzc.cliutil import write_atomic
 
