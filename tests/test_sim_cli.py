@@ -254,3 +254,28 @@ def test_a_bad_output_unit_says_where(tmp_path):
     assert (f"{rd / 'flc1_avoid.fz'}:{line}:{col}: error: the avoidance controller's output "
             f"unit is deg or rad, not 'furlong'") in r.output
     assert "Traceback" not in r.output
+
+
+def test_the_default_rules_folder(tmp_path, monkeypatch):
+    """rules/trained, else rules/, in the current folder (named as found there), else
+    beside the world's folder; neither: an error that says --rules."""
+    import shutil
+
+    from fzc.errors import FzError
+    from fzc.sim.cli import default_rules
+
+    here, repo = tmp_path / "here", tmp_path / "repo"
+    (repo / "worlds").mkdir(parents=True)
+    world = repo / "worlds" / "w.toml"
+    world.write_text("")
+    here.mkdir()
+    monkeypatch.chdir(here)
+    with pytest.raises(FzError) as e:
+        default_rules(str(world))
+    assert "give --rules DIR" in e.value.render()
+    shutil.copytree(RULES, repo / "rules", ignore=shutil.ignore_patterns("trained"))
+    assert default_rules(str(world)) == repo.resolve() / "rules"
+    shutil.copytree(RULES, here / "rules", ignore=shutil.ignore_patterns("trained"))
+    assert str(default_rules(str(world))) == "rules"
+    shutil.copytree(RULES, here / "rules" / "trained", ignore=shutil.ignore_patterns("trained"))
+    assert str(default_rules(str(world))) == "rules/trained"

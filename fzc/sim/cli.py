@@ -23,11 +23,11 @@ def default_rules(world_path: str) -> Path:
     the world's folder: worlds/ and rules/ are siblings in the repository)."""
     from .scenario import FILES
 
-    bases = [Path.cwd(), Path(world_path).resolve().parent.parent]
+    bases = [Path(), Path(world_path).resolve().parent.parent]
     for base in bases:
         for d in (base / "rules" / "trained", base / "rules"):
             if all((d / f).is_file() for f in FILES):
-                return d
+                return d  # relative to the current folder when found there
     raise FzError(Diagnostic("no rules folder with flc1_avoid.fz, flc1_select.fz and "
                              "flc2.fz found (rules/trained, rules/): give --rules DIR",
                              world_path))
