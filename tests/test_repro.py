@@ -284,7 +284,10 @@ def test_targets_decided_from_the_numbers():
 
 def test_cli_refuses_bad_arguments(tmp_path):
     r = CliRunner().invoke(repro, ["--runs", "0", "--quick", "--out", str(tmp_path)])
-    assert r.exit_code == 1 and "--runs must be at least 1" in r.output
+    assert r.exit_code == 1 and "--runs must be from 1 to 1000, got 0" in r.output
+    r = CliRunner().invoke(repro, ["--runs", "99999999999999999999", "--quick", "--out",
+                                   str(tmp_path)])
+    assert r.exit_code == 1 and "--runs must be from 1 to 1000" in r.output
     r = CliRunner().invoke(repro, ["--quick", "--rules", str(tmp_path), "--out",
                                    str(tmp_path)])
     assert r.exit_code == 1 and "flc1_avoid.fz" in r.output

@@ -25,6 +25,9 @@ from ..cliutil import guarded
 from ..errors import FzError
 
 
+MAX_RUNS = 1000  # seeds; each trains 3 chains (one per algorithm) of ~30 s at the full budget
+
+
 @click.command()
 @click.option("--runs", type=int, default=None,
               help="runs (seeds) per algorithm [default: 10; 1 with --quick]")
@@ -53,8 +56,8 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
     from .train import FILES, FULL, QUICK
 
     runs = (1 if quick else 10) if runs is None else runs
-    if runs < 1:
-        raise FzError(f"--runs must be at least 1, got {runs}")
+    if not 1 <= runs <= MAX_RUNS:
+        raise FzError(f"--runs must be from 1 to {MAX_RUNS}, got {runs}")
     if seed < 0:
         raise FzError(f"--seed must be >= 0, got {seed}")
     for f in FILES.values():
