@@ -318,3 +318,6 @@ def test_toml_lines_inline_and_dotted():
     assert L.key("a", 0, "b") == 1 and L.element("a", 0, "b", (1,)) == 2
     assert L.key("t", 0, "x") == 3 and L.key("t", 0, "y") == 3
     assert L.key("s.r", 1, "k") == 6 and L.element("s.r", 1, "k", (1,)) == 6
+    # brackets, braces and escaped quotes inside strings do not end a table
+    L = TomlLines('r = [{k = "a]\\"}", m = \'}]\'},\n  {k = 2}]\n')
+    assert L.key("r", 0, "m") == 1 and L.key("r", 1, "k") == 2

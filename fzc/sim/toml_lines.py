@@ -100,16 +100,12 @@ class TomlLines:
         if text[pos] == "{":
             self._inline_table(name, 0, pos)
         elif text[pos] == "[":
-            idx, depth, q = 0, 0, None
+            idx, depth = 0, 0
             while pos < n:
                 ch = text[pos]
-                if q:
-                    if ch == "\\" and q == '"':
-                        pos += 1
-                    elif ch == q:
-                        q = None
-                elif ch in "\"'":
-                    q = ch
+                if ch in "\"'":
+                    pos = _string_end(text, pos)
+                    continue
                 elif ch == "#":
                     nl = text.find("\n", pos)
                     pos = n if nl < 0 else nl
@@ -131,15 +127,10 @@ class TomlLines:
         text, n = self.text, len(self.text)
         self._tables.setdefault((name, occ), self._line_of(pos))
         pos += 1
-        depth, q, expect_key = 0, None, True
+        depth, expect_key = 0, True
         while pos < n:
             ch = text[pos]
-            if q:
-                if ch == "\\" and q == '"':
-                    pos += 1
-                elif ch == q:
-                    q = None
-            elif expect_key and depth == 0 and ch not in " \t\r\n,}":
+            if expect_key and depth == 0 and ch not in " \t\r\n,}":
                 end = self._key_at(name, occ, pos)
                 expect_key = False
                 if end < 0:
@@ -147,7 +138,8 @@ class TomlLines:
                 pos = end
                 continue
             elif ch in "\"'":
-                q = ch
+                pos = _string_end(text, pos)
+                continue
             elif ch in "[{":
                 depth += 1
             elif ch in "]}":
@@ -243,3 +235,19 @@ class TomlLines:
                 return 0  # the value is not an array
             pos += 1
         return 0
+
+
+def _string_end(text: str, pos: int) -> int:
+    """The offset just after the string whose opening quote is at pos: a basic
+    string's backslash escapes are stepped over, a literal string has none."""
+    q, n = text[pos], len(text)
+    pos += 1
+    while pos < n:
+        ch = text[pos]
+        if ch == "\\" and q == '"':
+            pos += 2
+            continue
+        if ch == q:
+            return pos + 1
+        pos += 1
+    return n
