@@ -427,6 +427,7 @@ def check_settings(ctx: Ctx, s: ir.System, kind: Optional[str]) -> None:
 
 
 BLOCK_SETTINGS = ("and", "or", "implication", "activation", "enabled")
+MAX_ACTIVATION_RULES = 2**31 - 1  # fuzzylite (C++) keeps the count in an int
 # activation methods (fuzzylite's): name -> the numbers of parameters it takes
 ACTIVATIONS = {"general": (0,), "first": (0, 1, 2), "last": (0, 1, 2), "highest": (0, 1),
                "lowest": (0, 1), "proportional": (0,), "threshold": (2,)}
@@ -456,6 +457,11 @@ def _check_activation(ctx: Ctx, st: ir.Setting) -> None:
                        and math.isfinite(args[0].value)):
             ctx.error(f"activation {name}: the number of rules is a whole number >= 1, "
                       f"not {fmt(args[0])}", st.value_span)
+            return
+        if ok and args[0].value > MAX_ACTIVATION_RULES:
+            ctx.error(f"activation {name}: the number of rules is at most "
+                      f"{MAX_ACTIVATION_RULES} (fuzzylite's int), not {fmt(args[0])}",
+                      st.value_span, hint="a count above the block's rules means all of them")
             return
     if ok and name in ("first", "last", "threshold") and len(args) == 2 \
             and not math.isfinite(args[1].value):

@@ -173,20 +173,26 @@ def test_a_mamdani_fis_without_impmethod_implies_with_min_as_matlab(tmp_path):
 
 # ---------------------------------------------------------------- 5: activation's RULES
 
-BIG = "99999999999999999999999999"
 
-
-def test_a_huge_activation_rule_count_exports_exactly(tmp_path):
+def test_activation_rule_counts_export_exactly_up_to_fuzzylites_int(tmp_path):
+    def text(n):
+        return (f"system s: tsk 0\n  input x in [0, 10]\n    lo = ramp(10, 0)\n"
+                f"  output y in [0, 10]\n  block b\n    activation: highest {n}\n"
+                f"    rule 1: if x is lo then y = 5\n  block c = mirror b\n"
+                f"  block d\n    activation: first 1e3 0.5\n"
+                f"    rule: if x is lo then y = 4\n")
     src = tmp_path / "h.fz"
-    src.write_text(f"system s: tsk 0\n  input x in [0, 10]\n    lo = ramp(10, 0)\n"
-                   f"  output y in [0, 10]\n  block b\n    activation: highest {BIG}\n"
-                   f"    rule 1: if x is lo then y = 5\n  block c = mirror b\n"
-                   f"  block d\n    activation: first 1e3 0.5\n"
-                   f"    rule: if x is lo then y = 4\n")
+    src.write_text(text(2**31 - 1))
     r = run(export_cmd, str(src), "--to", "fll")
     assert r.exit_code == 0, r.stderr
-    assert r.stdout.count(f"  activation: Highest {BIG}\n") == 2  # b and its mirror c
+    assert r.stdout.count("  activation: Highest 2147483647\n") == 2  # b and its mirror c
     assert "  activation: First 1000 0.5\n" in r.stdout
+    # beyond it: the checker refuses it at the setting, before any export
+    src.write_text(text("99999999999999999999999999"))
+    r = run(export_cmd, str(src), "--to", "fll")
+    assert r.exit_code == 1 and r.stdout == ""
+    assert (f"{src}:6:17: error: activation highest: the number of rules is at most "
+            "2147483647") in r.stderr
 
 
 # ---------------------------------------------------------------- resolution bound

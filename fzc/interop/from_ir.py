@@ -29,7 +29,6 @@ import copy
 import math
 import re
 from dataclasses import dataclass
-from decimal import Decimal, InvalidOperation
 from typing import Dict, List, Optional, Set, Tuple
 
 from .. import ir
@@ -208,8 +207,7 @@ class Builder:
                                                    if mamdani else None),
                                       origin=self._block_node(r.block))
                 if r.activation is not None:  # the block's (a mirror: its source's)
-                    current.activation, current.activation_params = fl_activation(
-                        r.activation, self._written_rules(r.block))
+                    current.activation, current.activation_params = fl_activation(r.activation)
                 current.enabled = enabled(getattr(self._block_node(r.block), "settings", ()))
                 self.eng.blocks.append(current)
             base = r.label if r.label[:1].isalpha() else f"r{r.label}"
@@ -237,23 +235,6 @@ class Builder:
 
     def _block_node(self, name):
         return next((b for b in self.system.blocks if b.name == name), None)
-
-    def _written_rules(self, name) -> Optional[int]:
-        """The RULES of a block's `activation:` (a mirror's: its source's) as written,
-        exactly however large (its float is not), None where it says none."""
-        node, seen = self._block_node(name), set()
-        while isinstance(node, ir.Mirror) and node.name not in seen:
-            seen.add(node.name)
-            node = self._block_node(node.source)
-        st = next((x for x in getattr(node, "settings", ()) if x.key == "activation"), None)
-        if st is None or not st.args or not isinstance(st.args[0], ir.Num):
-            return None
-        try:
-            n = Decimal(st.args[0].raw.replace(" ", ""))
-        except (InvalidOperation, ValueError):
-            return None
-        ok = n.is_finite() and n == n.to_integral_value() and float(n) == st.args[0].value
-        return int(n) if ok else None
 
     def _var(self, name: str, r: ExpandedRule, node) -> str:
         v = r.resolve(name)
@@ -405,11 +386,9 @@ def _props(n: m.Node) -> List[m.Prop]:
 _FL_CMP = {"lt": "<", "le": "<=", "eq": "==", "ne": "!=", "ge": ">=", "gt": ">"}
 
 
-def fl_activation(act, rules: Optional[int] = None) -> Tuple[str, str]:
-    """fuzzylite's (class, parameters) for a block's activation_of(...); `rules`: its
-    number of rules as written, where known (exact, where act's went through a float)."""
+def fl_activation(act) -> Tuple[str, str]:
+    """fuzzylite's (class, parameters) for a block's activation_of(...)."""
     name, n, cmp, thr = act
-    n = n if rules is None else rules
     num = lambda x: format_number(float(x))  # noqa: E731
     params = {"first": f"{n} {num(thr)}", "last": f"{n} {num(thr)}", "highest": str(n),
               "lowest": str(n), "proportional": "", "threshold": f"{_FL_CMP[cmp]} {num(thr)}"}
