@@ -226,3 +226,33 @@ def test_an_fll_resolution_beyond_the_fz_bound_is_refused_at_its_line(tmp_path):
     src.write_text(RES_FLL.format(res=MAX_RESOLUTION))
     r = run(import_cmd, str(src))
     assert r.exit_code == 0 and "resolution: 1000000" in r.stdout
+
+
+def test_an_imported_activation_count_beyond_fuzzylites_int_is_refused_at_its_line(tmp_path):
+    src = tmp_path / "act.fll"
+    src.write_text(FLL_ACT.format(n=2**31))
+    r = run(import_cmd, str(src))
+    assert r.exit_code == 1 and "importer" not in r.stderr
+    assert (f"{src}:14:3: error: activation Highest: the number of rules is at most "
+            "2147483647") in r.stderr
+    src.write_text(FLL_ACT.format(n=2**31 - 1))
+    r = run(import_cmd, str(src))
+    assert r.exit_code == 0 and "activation: highest 2147483647" in r.stdout
+
+
+FLL_ACT = """\
+Engine: e
+InputVariable: x
+  range: 0 10
+  term: lo Ramp 10 0
+OutputVariable: y
+  range: 0 10
+  defuzzifier: WeightedAverage TakagiSugeno
+  term: four Constant 4
+RuleBlock:
+  conjunction: none
+  disjunction: none
+  implication: none
+  rule: if x is lo then y is four
+  activation: Highest {n}
+"""

@@ -199,6 +199,13 @@ def _activation(p: Problems, b: m.RuleBlock) -> Optional[ir.Setting]:
     if any(isinstance(a, ir.Num) and not math.isfinite(a.value) for a in args):
         p.error(f"activation {b.activation}: a parameter is not finite", pos)
         return None
+    from ..check import MAX_ACTIVATION_RULES
+
+    if name != "threshold" and args and args[0].value > MAX_ACTIVATION_RULES:
+        p.error(f"activation {b.activation}: the number of rules is at most "
+                f"{MAX_ACTIVATION_RULES} (fuzzylite's int), not {b.activation_params.split()[0]}",
+                pos)
+        return None
     return ir.Setting("activation", name, args=tuple(args))
 
 
