@@ -316,3 +316,18 @@ def test_out_into_a_new_folder_makes_it(tmp_path):
     blocked.write_text("x")
     code, text = run(args("coordinate", blocked / "flc2.fz", "--quiet", pop=4, iters=1))
     assert code != 0 and "cannot make the folder" in text and "Traceback" not in text
+
+
+def test_a_world_warning_is_printed_unless_quiet(tmp_path):
+    """As fzc sim: a coarse step (dt 1 s: 1.5 m a step for a 1 m robot) is said, at its
+    line, and the run goes on."""
+    w = tmp_path / "coarse.toml"
+    w.write_text((WORLDS / "phase1.toml").read_text(encoding="utf-8").replace(
+        "dt = 0.5", "dt = 1"))
+    argv = args("avoid", tmp_path / "out.fz", iters=1)
+    argv[argv.index("--world") + 1] = str(w)
+    code, out = run(argv)
+    assert code == 0, out
+    assert f"{w}:" in out and "warning: [world] dt: one step at the top speed" in out
+    code, out = run(argv + ["--quiet", "--out", str(tmp_path / "q.fz")])
+    assert code == 0 and "warning" not in out

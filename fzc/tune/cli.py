@@ -22,7 +22,7 @@ from pathlib import Path
 
 import click
 
-from ..cliutil import guarded
+from ..cliutil import echo_diags, guarded
 from ..errors import Diagnostic, FzError
 
 MAX_POP = 100_000  # as fzc/tune/run.py (not imported here: it pulls in numpy)
@@ -164,6 +164,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
 
     spec = ProblemSpec.from_files(phase_name, rules_file, worlds, rdir, system, aggregate)
     problem = spec.build()
+    if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box
+        echo_diags([d for w in problem.worlds for d in w.warnings])
     if scheduler is not None:
         from .dist import DaskEvaluator
 
