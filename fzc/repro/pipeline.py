@@ -443,10 +443,7 @@ def compare_stacks(cases) -> Optional[Dict]:
                 "colliding": sum(c["robots_colliding"] for c in cs),
                 "clean_teams": sum(c["arrived"] == c["robots"] and c["collisions"] == 0
                                    for c in cs),
-                # results from before "arrived_clean" was recorded: its lower bound
-                "clean_robots": sum(c.get("arrived_clean",
-                                          max(0, c["arrived"] - c["robots_colliding"]))
-                                    for c in cs)}
+                "clean_robots": sum(c["arrived_clean"] for c in cs)}
 
     a, b = tot(tr), tot(hs)
     return {"trained": a, "hand": b, "n": len(tr),

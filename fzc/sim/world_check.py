@@ -13,11 +13,11 @@ from typing import Optional
 
 from ..errors import did_you_mean
 from . import geometry as geo
+from .coordinator import ALPHA_HI  # FLC2's fastest speed factor
 from .reader import Source, Table
 from .world import Clutter, Lidar, Motion, Obstacle, Robot, Scenario, World
 
 MAX_STEPS = 1_000_000  # the per-step tables (targets, motions, noise) are built up front
-TOP_ALPHA = 1.5  # FLC2's fastest speed factor (alpha in [0.5, 1.5])
 MAX_CLUTTER, MAX_VERTICES, MAX_RAYS = 10_000, 64, 4096
 _TOP = ("world", "robot", "lidar", "obstacle", "generate", "scenario")
 _OBSTACLE_KEYS = ("type", "points", "center", "radius", "a", "b", "velocity", "waypoints",
@@ -76,11 +76,11 @@ def _check_step(src: Source, w: Table, r: Table, dt: float, robot: Robot, lidar:
     """One step at FLC2's top speed (1.5 v0 dt): refused when longer than the lidar's
     range (the robot would move further than it sees), a warning when at least the
     robot's diameter (robots and thin walls can pass through each other unseen)."""
-    step = TOP_ALPHA * robot.speed * dt
+    step = ALPHA_HI * robot.speed * dt
     # blame the key written further from its default
     t = r if r.has("speed") and (not w.has("dt") or robot.speed >= dt / 0.5) else w
     key = "speed" if t is r else "dt"
-    what = (f"one step at the top speed (1.5 x {robot.speed:g} m/s x {dt:g} s = "
+    what = (f"one step at the top speed ({ALPHA_HI:g} x {robot.speed:g} m/s x {dt:g} s = "
             f"{step:.3g} m)")
     if step > lidar.range:
         raise t.fail(key, f"{what} is longer than the lidar's range ({lidar.range:g} m): "
