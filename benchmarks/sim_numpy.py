@@ -119,9 +119,11 @@ def episode(w, o, avoid, select, flc2, steps=None):
     """Run the episode (options o: scenario.Options numbers, `Opts`) with batch
     callables for the three controllers; returns the poses (T + 1, n, 3), NaN
     after a robot left, and the arrival times. The paper's stack only: no escape_after,
-    no give_way."""
+    no give_way, no lanes."""
     if o.escape_after or o.give_way:
         raise ValueError("sim_numpy has no escape_after or give_way: compare with them off")
+    if w.lane_ring:
+        raise ValueError("sim_numpy has no lanes: compare with approach = \"point\"")
     n = w.starts.shape[0]
     T = w.max_steps if steps is None else steps
     X = w.starts.copy()

@@ -22,7 +22,8 @@ from . import geometry as geo
 Arrays = namedtuple("Arrays", [
     "seg", "grp", "gbox", "circ", "cown", "offs", "targets", "noise", "starts",
     "dt", "v0", "radius", "max_turn", "lidar_range", "fov", "sectors", "model", "rays",
-    "see_robots", "d_miss", "max_steps"])
+    "see_robots", "d_miss", "max_steps", "lane_ring", "lane_gap"],
+    defaults=(0.0, 0.5))  # lane_ring 0: approach = "point" (no lanes)
 
 Opts = namedtuple("Opts", [
     "switch", "coordination", "theta_max_adj", "adj_sign", "switch_dist", "stop_clear",
@@ -112,4 +113,6 @@ def world_arrays(world) -> Arrays:
         lidar_range=float(lid.range), fov=math.radians(lid.fov), sectors=int(lid.sectors),
         model=0 if lid.model == "exact" else 1, rays=int(lid.rays_per_sector),
         see_robots=bool(lid.see_robots),
-        d_miss=float(world.scenario.d_miss), max_steps=int(T))
+        d_miss=float(world.scenario.d_miss), max_steps=int(T),
+        lane_ring=float(world.scenario.lane_ring) if world.scenario.approach == "lanes" else 0.0,
+        lane_gap=float(world.scenario.lane_gap))

@@ -15,7 +15,7 @@ import click
 
 from ..cliutil import echo_diags, guarded, write_atomic
 from ..errors import Diagnostic, FzError
-from .world_check import MAX_STEPS
+from .world_check import APPROACHES, MAX_STEPS, with_approach
 
 
 def default_rules(world_path: str) -> Path:
@@ -65,9 +65,12 @@ def _write(path: str, text: str) -> None:
 @click.option("--see-robots/--no-see-robots", default=None,
               help="replace [lidar] see_robots: whether the robots show in each other's "
                    "scans (default: the world's, true unless it says otherwise)")
+@click.option("--approach", type=click.Choice(APPROACHES), default=None,
+              help="replace [scenario] approach: every robot seeks the target (point, the "
+                   "paper's) or each comes in along its own lane round it (lanes)")
 @guarded(1)
 def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed,
-        escape_after, give_way, see_robots):
+        escape_after, give_way, see_robots, approach):
     """Run WORLD.toml with the paper's control stack; print per-robot results."""
     from .scenario import Controllers, Options, run_episode
     from .world import load_world
@@ -82,6 +85,10 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
         from dataclasses import replace
 
         w = replace(w, lidar=replace(w.lidar, see_robots=see_robots))
+    if approach is not None:
+        n_warned = len(w.warnings)
+        w = with_approach(w, approach)
+        echo_diags(w.warnings[n_warned:])
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)
     opts = Options(switch=switch, coordination=not no_coordination, escape_after=escape_after,
@@ -91,7 +98,9 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
                f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}"
                + (f", escape after {escape_after} steps" if escape_after else "")
                + (f", giving way within {give_way:g} m" if give_way else "")
-               + ("" if w.lidar.see_robots else ", robots unseen by each other"))
+               + ("" if w.lidar.see_robots else ", robots unseen by each other")
+               + (f", lanes from a {w.scenario.lane_ring:g} m ring"
+                  if w.scenario.approach == "lanes" else ""))
     click.echo(res.summary())
     if json_out:
         _write(json_out, res.dumps())

@@ -30,7 +30,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from fzc.sim import baseline, coordinator, lidar, robots
+from fzc.sim import approach, baseline, coordinator, lidar, robots
 
 # -- bindings: scenario.py replaces this block in the generated copy --
 avoid_eval = avoid_prep = select_eval = select_prep = flc2_eval = flc2_prep = None
@@ -154,6 +154,15 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     best = np.full(n, np.inf)
     stall = np.zeros(n, np.int64)
     side = np.zeros(n, np.bool_)
+    # [scenario] approach = "lanes": each robot's lane round the target, whether it is in it
+    lanes = w.lane_ring > 0.0
+    lane_angle = approach.lane_angle(w.radius, w.d_miss, w.lane_gap)
+    lane_lead = 0.0
+    if lanes:  # turn in a turning radius (at the top speed) before the lane
+        lane_lead = min(math.pi / 4, coordinator.ALPHA_HI * w.v0 * w.dt / w.max_turn / w.lane_ring)
+    phi = np.zeros(n)
+    inb = np.zeros(n, np.bool_)
+    Dsel = np.empty(n)
     # held outputs (hold: yes): each robot's own last values, FLC2's one team's
     hA = _hold_state(auxA, AVOID_HOLD_AUX, n)
     hS = _hold_state(auxS, SELECT_HOLD_AUX, n)
@@ -177,6 +186,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     stopped = False
     while t < T and n_active > 0:
         tx, ty = w.targets[t, 0], w.targets[t, 1]
+        if lanes and (t == 0 or tx != w.targets[t - 1, 0] or ty != w.targets[t - 1, 1]):
+            approach.assign(X, Y, active, tx, ty, lane_angle, phi)  # a new target: new lanes
+            inb[:] = False
         # 1. sense
         for i in range(n):
             if not active[i]:
@@ -201,7 +213,13 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 break
         for i in range(n):
             if active[i]:
-                brg[i], D[i] = robots.bearing(X[i], Y[i], H[i], tx, ty)
+                if lanes:
+                    ax, ay, D[i], inb[i] = approach.guide(X[i], Y[i], tx, ty, w.lane_ring,
+                                                          w.d_miss, lane_lead, phi[i], inb[i])
+                    brg[i], Dsel[i] = robots.bearing(X[i], Y[i], H[i], ax, ay)
+                else:
+                    brg[i], D[i] = robots.bearing(X[i], Y[i], H[i], tx, ty)
+                    Dsel[i] = D[i]
                 resi[i, I_SCANS] += 1
                 if o.d_bf == o.d_bf:
                     resf[i, F_L7DEV] += abs(L[i, S - 1] - o.d_bf)
@@ -229,7 +247,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 xs[0] = brg[i] / math.pi
                 for j in range(S):
                     xs[j + 1] = L[i, j]
-                xs[S + 1] = D[i]
+                xs[S + 1] = Dsel[i]
                 _held(auxS, SELECT_HOLD_AUX, hS, i)
                 select_eval(xs, thS, auxS, out1, WS)
                 _keep(out1, SELECT_HOLD_OUT, hS, i)
@@ -241,7 +259,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             elif o.switch == AVOID_ONLY:
                 seek = False
             if seek:
-                turn[i] = brg[i] + adj[i] if coord else brg[i]
+                # eqs 4-5's offset, but not off a lane (approach = "lanes", inbound)
+                turn[i] = brg[i] + adj[i] if coord and not inb[i] else brg[i]
                 beh[i] = B_SEEK
             else:
                 if mirrored:

@@ -28,7 +28,7 @@ FLC2_IO = (("D1", "Dn", "v1", "vn", "dD"), ("alpha1", "alphan"))
 FILES = ("flc1_avoid.fz", "flc1_select.fz", "flc2.fz")
 ROLES = ("avoid", "select", "flc2")
 SWITCHES = {"fuzzy": 0, "handcoded": 1, "avoid": 2, "seek": 3}
-_SIM_MODULES = ("episode", "lidar", "robots", "coordinator", "baseline")
+_SIM_MODULES = ("episode", "lidar", "robots", "coordinator", "baseline", "approach")
 _BIND_START = "# -- bindings: scenario.py replaces this block in the generated copy --"
 _BIND_END = "# -- end of bindings --"
 

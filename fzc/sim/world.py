@@ -97,6 +97,11 @@ class Scenario:
     starts: Tuple[Tuple[float, float, float], ...]  # x, y, heading (rad, CCW from +x)
     d_miss: float = 5.0
     retarget: Tuple[Tuple[int, Point], ...] = ()  # (step, new target), steps increasing
+    # how the team comes in: "point" (the paper's: every robot seeks the target) or
+    # "lanes" (each robot to its own bearing round it, fzc/sim/approach.py)
+    approach: str = "point"
+    lane_ring: float = 12.0  # m: the ring the lanes start from
+    lane_gap: float = 0.5  # m kept between neighbours on the arrival circle
 
 
 @dataclass(frozen=True)

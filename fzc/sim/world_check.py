@@ -20,6 +20,7 @@ from .world import Clutter, Lidar, Motion, Obstacle, Robot, Scenario, World
 MAX_STEPS = 1_000_000  # the per-step tables (targets, motions, noise) are built up front
 MAX_CLUTTER, MAX_VERTICES, MAX_RAYS = 10_000, 64, 4096
 _TOP = ("world", "robot", "lidar", "obstacle", "generate", "scenario")
+APPROACHES = ("point", "lanes")  # [scenario] approach
 _OBSTACLE_KEYS = ("type", "points", "center", "radius", "a", "b", "velocity", "waypoints",
                   "speed")
 
@@ -68,7 +69,7 @@ def build(data: dict, src: Source, seed: Optional[int]) -> World:
         from .generate import generate
 
         world = generate(world, src)
-    warned = _check_places(world, src)
+    warned = _check_places(world, src) + _check_lanes(src, world)
     return replace(world, warnings=world.warnings + warned) if warned else world
 
 
@@ -199,8 +200,68 @@ def _scenario(t: Table, max_steps: int) -> Scenario:
         retarget.append((step, rt.vec("target", 2, what="[x, y] in m")))
         rt.done()
         last = step
+    approach = t.choice("approach", APPROACHES, "point")
+    lane_ring = t.num("lane_ring", Scenario.lane_ring, lo=0, lo_open=True, unit="m")
+    lane_gap = t.num("lane_gap", Scenario.lane_gap, lo=0, unit="m")
+    if approach != "lanes":
+        for k in ("lane_ring", "lane_gap"):
+            if t.has(k):
+                raise t.fail(k, f"'{k}' goes with approach = \"lanes\"")
+    elif lane_ring <= d_miss:
+        raise t.fail("lane_ring" if t.has("lane_ring") else "d_miss",
+                     f"the lanes' ring ({lane_ring:g} m) must be wider than the arrival "
+                     f"circle (d_miss {d_miss:g} m)")
     t.done()
-    return Scenario(target=target, starts=starts, d_miss=d_miss, retarget=tuple(retarget))
+    return Scenario(target=target, starts=starts, d_miss=d_miss, retarget=tuple(retarget),
+                    approach=approach, lane_ring=lane_ring, lane_gap=lane_gap)
+
+
+def lanes_turn_floor(world: World) -> float:
+    """The narrowest ring the lanes work with: d_miss plus the turning radius at the
+    top speed (1.5 v0 / omega_max). Tighter, a robot spirals instead of following the
+    ring to its lane."""
+    rb = world.robot
+    return world.scenario.d_miss + ALPHA_HI * rb.speed / rb.omega_max
+
+
+def lanes_warning(world: World) -> Optional[str]:
+    sc = world.scenario
+    floor = lanes_turn_floor(world)
+    if sc.approach != "lanes" or sc.lane_ring >= floor:
+        return None
+    return (f"[scenario] lane_ring {sc.lane_ring:g} m is less than d_miss plus the turning "
+            f"radius at the top speed ({floor:.3g} m): robots may not follow the ring to "
+            f"their lanes")
+
+
+def with_approach(world: World, approach: str) -> World:
+    """The world with [scenario] approach replaced (`fzc sim --approach`), checked as
+    the key would be: its lane ring wider than d_miss; a tight ring warns."""
+    from ..errors import Diagnostic, FzError
+
+    if approach not in APPROACHES:
+        raise FzError(f"approach is one of {', '.join(APPROACHES)}, not {approach!r}")
+    sc = world.scenario
+    if approach == "lanes" and sc.lane_ring <= sc.d_miss:
+        raise FzError(Diagnostic(
+            f"approach lanes: the lanes' ring ({sc.lane_ring:g} m) must be wider than the "
+            f"arrival circle (d_miss {sc.d_miss:g} m); set [scenario] lane_ring", world.path))
+    out = replace(world, scenario=replace(sc, approach=approach))
+    msg = lanes_warning(out)
+    if msg is None or msg in (d.message for d in world.warnings):
+        return out
+    d = Diagnostic(msg, world.path, severity="warning",
+                   hint=f"lane_ring = {math.ceil(lanes_turn_floor(out))} or more")
+    return replace(out, warnings=world.warnings + (d,))
+
+
+def _check_lanes(src: Source, world: World) -> tuple:
+    msg = lanes_warning(world)
+    if msg is None:
+        return ()
+    line = src.lines.key("scenario", 0, "lane_ring") or src.lines.key("scenario", 0, "approach")
+    return (replace(src.error(msg, line).diagnostics[0], severity="warning",
+                    hint=f"lane_ring = {math.ceil(lanes_turn_floor(world))} or more"),)
 
 
 def _check_places(world: World, src: Source) -> tuple:
