@@ -70,3 +70,20 @@ def test_load_errors_are_fzerrors(tmp_path):
     with pytest.raises(FzError) as e:
         fzc.load_text("system s: tsk 0\n  input a in [1, 0]\n", "x.fz")
     assert str(e.value).startswith("x.fz:2:")
+
+
+def test_reference_kernel_gives_each_rules_firing():
+    """firing(X): each rule's degree times its weight, the numbers its weighted average
+    is taken over (so the outputs can be rebuilt from them)."""
+    text = ("system s: tsk 0\n  and: product\n  defuzzify: weighted_average\n"
+            "  input x in [0, 10]\n    lo = gauss(0, 4)\n    hi = gauss(10, 4)\n"
+            "  output y in [0, 1]\n    a = constant(0.2)\n    b = constant(0.9)\n"
+            "  rule: if x is lo then y is a\n  rule: if x is hi then y is b with 0.5\n")
+    k = fzc.load_text(text).compile(backend="reference")
+    X = np.array([[0.0], [3.0], [10.0]])
+    F = k.firing(X)
+    x = X[:, 0]
+    assert np.allclose(F, np.c_[np.exp(-(x / 4) ** 2), 0.5 * np.exp(-((x - 10) / 4) ** 2)])
+    assert np.allclose(k.batch(X)[:, 0], (F @ [0.2, 0.9]) / F.sum(axis=1))
+    with pytest.raises(FzError):
+        k.firing(np.zeros((2, 3)))

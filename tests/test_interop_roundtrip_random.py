@@ -10,6 +10,8 @@ defuzzifiers, where a rounding can move a tie. Systems with hamacher_sum are
 left out: its formula (a + b - 2ab) / (1 - ab) cancels catastrophically as
 ab nears 1 (hamacher_sum(1 - 2e-16, 1) comes out 2), so the rounding of a
 Gaussian's width or of `not` pushed inward (De Morgan) can move it anywhere.
+Inputs where no rule fires above 1e-9 are left out of the comparison: there a
+rounding decides between a rule's output and the default.
 """
 
 from __future__ import annotations
@@ -56,7 +58,13 @@ def test_export_then_import_keeps_the_outputs(fmt, text):
     out = interop.export_text(text, fmt, lossy=True)
     again = fzc.load_text(interop.import_text(out.text, "r." + fmt).text)
     X = inputs(mod.system())
-    a = mod.compile(backend="reference").batch(X)
-    b = again.compile(backend="reference").batch(X)
+    ref = mod.compile(backend="reference")
+    # Inputs where every rule is all but off are ill-conditioned: there a rounding
+    # in the last bit (not pushed inward by De Morgan: 1 - probor(1 - 4e-44, 1e-11)
+    # is 0, its rewrite 4e-44 * (1 - 1e-11) is not) decides between a rule's output
+    # and the default. They are left out; everywhere else the outputs must agree.
+    well = ref.firing(X).max(axis=1, initial=0.0) >= 1e-9
+    a = ref.batch(X)[well]
+    b = again.compile(backend="reference").batch(X)[well]
     assert (np.isnan(a) == np.isnan(b)).all()
     assert np.allclose(a, b, rtol=1e-9, atol=1e-9, equal_nan=True)

@@ -37,11 +37,18 @@ class ReferenceKernel:
         return self._ref(x)
 
     def batch(self, X):
+        return self._ref.batch(self._rows(X))
+
+    def firing(self, X):
+        """(N, n_inputs) -> (N, n_rules): each rule's firing degree times its weight."""
+        return self._ref.firing(self._rows(X))
+
+    def _rows(self, X):
         X = np.asarray(X, dtype=float)
         if X.ndim != 2 or X.shape[1] != len(self.inputs):
             raise FzError(f"{self.system.name}: expected an (N, {len(self.inputs)}) array, "
                           f"got shape {X.shape}")
-        return self._ref.batch(X)
+        return X
 
 
 def _dtype_name(dtype) -> str:
