@@ -142,7 +142,10 @@ def _span_note(seen: List[dict], blind: List[dict]) -> str:
            f"{_span_range(blind)} unseen")
     if ok:
         out += f" ({_span_range(ok)} for those meeting the target, through each other)"
-    return out + "."
+    return out + (". The paper's robots all seek the target, and so do these; the world key "
+                  "`[scenario] approach = \"lanes\"` gives each robot its own bearing round "
+                  "it instead (docs/worlds.md; what that changes, and what it does not: "
+                  "docs/tuning.md, \"Lanes round the target\").")
 
 
 def _team_ok(c: dict) -> bool:
