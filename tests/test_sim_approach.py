@@ -30,12 +30,13 @@ def ctl():
     return Controllers.from_dir(RULES)
 
 
-def _lanes(bearings, delta, target=(0.0, 0.0)):
+def _lanes(bearings, delta, target=(0.0, 0.0), free=None):
     psi = np.asarray(bearings, float)
     X = target[0] + 100.0 * np.cos(psi)
     Y = target[1] + 100.0 * np.sin(psi)
     phi = np.full(len(psi), np.nan)
-    assign(X, Y, np.ones(len(psi), bool), target[0], target[1], delta, phi)
+    free = np.ones(approach.BEARINGS, bool) if free is None else free
+    assign(X, Y, np.ones(len(psi), bool), target[0], target[1], delta, free, phi)
     return phi
 
 
@@ -235,3 +236,56 @@ def test_sim_approach_flag_replaces_the_worlds_key(tmp_path):
     p.write_text(p.read_text().replace("[scenario]\n", "[scenario]\nd_miss = 30\n"))
     r = CliRunner().invoke(sim, args + ["--approach", "lanes"])
     assert r.exit_code == 1 and "error: approach lanes" in r.output
+
+
+# ------------------------------------------------------------------ blocked bearings
+
+
+def test_lanes_keep_off_blocked_bearings():
+    """With bearings 0-120 deg blocked, a team whose lanes would reach into them is
+    given lanes on the open ones only: still in order and delta apart."""
+    free = np.ones(approach.BEARINGS, bool)
+    free[:120] = False  # 1 deg bins: 0 <= bearing < 120 deg
+    psi = np.radians([100.0, 102.0, 104.0, 106.0, 108.0])
+    phi = _lanes(psi, math.radians(15), free=free)
+    deg = np.mod(np.degrees(phi), 360.0)
+    assert np.all(deg >= 120.0 - 1e-9)
+    assert np.all(np.diff(deg) >= 15.0 - 1e-9)  # the team's order, 15 deg apart
+    # a team that needs more than the open arc spreads evenly over it, and only it
+    phi = _lanes(np.radians(np.linspace(150, 160, 30)), math.radians(15), free=free)
+    deg = np.sort(np.mod(np.degrees(phi), 360.0))
+    assert deg.min() >= 120.0 and deg.max() < 360.0
+    assert np.allclose(np.diff(deg), (240.0 - 1.0) / 30)  # half a bin in from each end
+
+
+def test_free_bearings_close_the_lanes_through_a_wall():
+    """A target 8 m from the east wall: lanes whose line to 1 m past the 12 m ring
+    meets the wall, or passes within radius + gap of it, are closed; the rest open."""
+    w = parse_world("[world]\nsize = [300, 300]\n[scenario]\ntarget = [292, 150]\n"
+                    "approach = \"lanes\"\nstarts = [[50, 150, 0]]\n").arrays
+    free = np.ones(approach.BEARINGS, bool)
+    approach.free_bearings.py_func(w, 0, 292.0, 150.0, free)
+    deg = np.arange(approach.BEARINGS) * 360.0 / approach.BEARINGS
+    reach = 13.0  # the ring plus 1 m
+    off = np.abs((deg + 180.0) % 360.0 - 180.0)  # from east
+    # x of the lane's far end, and of its nearest approach to the wall
+    x_end = 292.0 + reach * np.cos(np.radians(deg))
+    assert not free[x_end >= 300.0 - 1.0].any()  # crosses, or within 1 m of, the wall
+    assert free[off > 60.0].all()  # pointing well away from the wall: open
+
+
+def test_lanes_by_a_wall_bring_the_team_in_on_the_open_side(ctl):
+    starts = [[260 + 8 * c, 280 - 8 * r, -1.571] for r in range(2) for c in range(5)]
+    w = parse_world("[world]\nsize = [300, 300]\n[lidar]\nsee_robots = false\n"
+                    "[scenario]\ntarget = [292, 150]\napproach = \"lanes\"\n"
+                    f"starts = {starts}\n")
+    res = run_episode(w, ctl, Options(), record=True)
+    assert res.all_arrived and sum(r.collisions for r in res.robots) == 0
+    assert res.arrival_spread < 1.0
+    ends = np.array([r.trajectory[-1, :2] for r in res.robots])
+    deg = np.degrees(np.arctan2(ends[:, 1] - 150, ends[:, 0] - 292))
+    assert np.all(np.abs(deg) > 45.0)  # none in along a lane through the wall
+    # each in along its own lane: lanes given through the wall would leave the robots
+    # sent there to crowd in beside the others (bearings 3 deg apart, 20 steps late)
+    gaps = _circular_gaps(np.radians(deg))
+    assert np.degrees(gaps.min()) > 0.98 * math.degrees(lane_angle(0.5, 5.0, 0.5))

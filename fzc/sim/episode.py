@@ -162,6 +162,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
         lane_lead = min(math.pi / 4, coordinator.ALPHA_HI * w.v0 * w.dt / w.max_turn / w.lane_ring)
     phi = np.zeros(n)
     inb = np.zeros(n, np.bool_)
+    free = np.ones(approach.BEARINGS, np.bool_)
     Dsel = np.empty(n)
     # held outputs (hold: yes): each robot's own last values, FLC2's one team's
     hA = _hold_state(auxA, AVOID_HOLD_AUX, n)
@@ -187,7 +188,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     while t < T and n_active > 0:
         tx, ty = w.targets[t, 0], w.targets[t, 1]
         if lanes and (t == 0 or tx != w.targets[t - 1, 0] or ty != w.targets[t - 1, 1]):
-            approach.assign(X, Y, active, tx, ty, lane_angle, phi)  # a new target: new lanes
+            approach.free_bearings(w, t, tx, ty, free)  # a new target: new lanes
+            approach.assign(X, Y, active, tx, ty, lane_angle, free, phi)
             inb[:] = False
         # 1. sense
         for i in range(n):

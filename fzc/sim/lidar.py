@@ -165,6 +165,18 @@ def segment_distance(ax, ay, bx, by):
 
 
 @_nb
+def group_gap(w, t, g, px, py):
+    """Obstacle group g at step t: its displacement (ox, oy) and the gaps (gx, gy)
+    from (px, py) to its bounding box along x and y (0 inside it)."""
+    own = w.grp[g, 2]
+    ox = w.offs[t, own, 0] if own >= 0 else 0.0
+    oy = w.offs[t, own, 1] if own >= 0 else 0.0
+    gx = max(w.gbox[g, 0] + ox - px, 0.0, px - w.gbox[g, 2] - ox)
+    gy = max(w.gbox[g, 1] + oy - py, 0.0, py - w.gbox[g, 3] - oy)
+    return ox, oy, gx, gy
+
+
+@_nb
 def sense(w, t, px, py, h, me, X, Y, active, u, L):
     """Fill L (sectors) for a robot at (px, py, h) at step t, with the world w
     (see scenario.Arrays) and the other active robots as discs (unless the
@@ -182,11 +194,8 @@ def sense(w, t, px, py, h, me, X, Y, active, u, L):
     clear = math.inf
     inside = False
     for g in range(w.grp.shape[0]):
-        s0, s1, own, solid = w.grp[g, 0], w.grp[g, 1], w.grp[g, 2], w.grp[g, 3]
-        ox = w.offs[t, own, 0] if own >= 0 else 0.0
-        oy = w.offs[t, own, 1] if own >= 0 else 0.0
-        gx = max(w.gbox[g, 0] + ox - px, 0.0, px - w.gbox[g, 2] - ox)
-        gy = max(w.gbox[g, 1] + oy - py, 0.0, py - w.gbox[g, 3] - oy)
+        s0, s1, solid = w.grp[g, 0], w.grp[g, 1], w.grp[g, 3]
+        ox, oy, gx, gy = group_gap(w, t, g, px, py)
         if gx > cull or gy > cull:
             continue
         odd = False
