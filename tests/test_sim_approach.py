@@ -184,6 +184,9 @@ def test_world_keys_and_defaults():
      "arrival circle (d_miss 5 m)"),
     ('approach = "lanes"\nd_miss = 15\n', "w.toml:5: error: [scenario] d_miss: the lanes' ring"),
     ('approach = "lanes"\nlane_gap = -1\n', "w.toml:5: error: [scenario] lane_gap: must be >= 0"),
+    ('approach = "lanes"\nlane_ring = 800\n',
+     "w.toml:5: error: [scenario] lane_ring: the lanes' ring (800 m) is wider than the box's "
+     "diagonal (707.1 m)"),
 ])
 def test_bad_lane_keys_are_refused_at_their_line(extra, message):
     with pytest.raises(FzError) as e:

@@ -44,6 +44,7 @@ _nb = njit(cache=True, error_model="numpy")
 
 LOOKAHEAD = math.radians(30.0)
 BEARINGS = 360  # the bearings round the target a lane may take (1 deg apart)
+MAX_POINTS = 256  # the most points free_bearings checks along one lane
 PURSUIT = 1.0  # m: the look-ahead along the lane once in it (tighter tracks it better)
 
 
@@ -108,6 +109,12 @@ def _crosses(w, t, x0, y0, x1, y1):
             d4 = (x1 - x0) * (by - y0) - (y1 - y0) * (bx - x0)
             if (d1 > 0.0) != (d2 > 0.0) and (d3 > 0.0) != (d4 > 0.0):
                 return True
+    for c in range(w.circ.shape[0]):
+        own = w.cown[c]
+        cx = w.circ[c, 0] + (w.offs[t, own, 0] if own >= 0 else 0.0)
+        cy = w.circ[c, 1] + (w.offs[t, own, 1] if own >= 0 else 0.0)
+        if lidar.segment_distance(x0 - cx, y0 - cy, x1 - cx, y1 - cy) < w.circ[c, 2]:
+            return True
     return False
 
 
@@ -116,12 +123,14 @@ def free_bearings(w, t, tx, ty, free):
     """free[k]: whether the lane at bearing 2 pi k / K from the target (K = free's
     length) is open at step t: its line from the target out to 1 m beyond the ring
     crosses no obstacle or wall, and its points from d_miss / 2 (where a robot in its
-    lane aims) out to there, 1 m apart, are at least a robot's radius plus lane_gap
-    from every obstacle and wall. Lanes go only where robots can follow them in."""
+    lane aims) out to there, 1 m apart (evenly, `MAX_POINTS` of them, on a longer
+    lane), are at least a robot's radius plus lane_gap from every obstacle and wall.
+    Lanes go only where robots can follow them in."""
     K = free.shape[0]
     need = w.radius + w.lane_gap
     r0, r1 = 0.5 * w.d_miss, w.lane_ring + 1.0
-    n_pts = int(math.ceil(r1 - r0)) + 1
+    n_pts = min(int(math.ceil(r1 - r0)) + 1, MAX_POINTS)  # 1 m apart, up to a ring of ~250 m
+    step = (r1 - r0) / max(1, n_pts - 1)
     for k in range(K):
         a = 2.0 * math.pi * k / K
         ca, sa = math.cos(a), math.sin(a)
@@ -129,7 +138,7 @@ def free_bearings(w, t, tx, ty, free):
         for j in range(n_pts):
             if not ok:
                 break
-            r = min(r0 + j, r1)
+            r = r0 + j * step
             ok = _clear_of(w, t, tx + r * ca, ty + r * sa, need)
         free[k] = ok
 

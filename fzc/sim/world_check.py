@@ -60,7 +60,7 @@ def build(data: dict, src: Source, seed: Optional[int]) -> World:
                for i, g in enumerate(_array(src, data, "generate"))]
     if "scenario" not in data:
         raise src.error("missing table [scenario] (target and starts)", 1)
-    scenario = _scenario(Table(src, data["scenario"], "scenario"), max_steps)
+    scenario = _scenario(Table(src, data["scenario"], "scenario"), max_steps, size)
 
     world = World(name=name, size=size, scenario=scenario, dt=dt, max_steps=max_steps,
                   seed=seed, robot=robot, lidar=lidar, obstacles=tuple(obstacles),
@@ -183,7 +183,7 @@ def _clutter(t: Table, size) -> Clutter:
     return c
 
 
-def _scenario(t: Table, max_steps: int) -> Scenario:
+def _scenario(t: Table, max_steps: int, size) -> Scenario:
     target = t.vec("target", 2, what="[x, y] in m")
     d_miss = t.num("d_miss", 5.0, lo=0, lo_open=True, unit="m")
     starts = t.points("starts", 3, 1)
@@ -211,6 +211,9 @@ def _scenario(t: Table, max_steps: int) -> Scenario:
         raise t.fail("lane_ring" if t.has("lane_ring") else "d_miss",
                      f"the lanes' ring ({lane_ring:g} m) must be wider than the arrival "
                      f"circle (d_miss {d_miss:g} m)")
+    elif lane_ring > math.hypot(*size):
+        raise t.fail("lane_ring", f"the lanes' ring ({lane_ring:g} m) is wider than the "
+                                  f"box's diagonal ({math.hypot(*size):.4g} m)")
     t.done()
     return Scenario(target=target, starts=starts, d_miss=d_miss, retarget=tuple(retarget),
                     approach=approach, lane_ring=lane_ring, lane_gap=lane_gap)
