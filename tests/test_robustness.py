@@ -188,6 +188,13 @@ def test_the_cli_and_the_run_loop_agree_on_the_population_bound():
     assert cli.MAX_POP == r.MAX_POP
 
 
+def test_the_tune_cli_and_the_world_check_agree_on_the_step_cap():
+    from fzc.sim import world_check
+    from fzc.tune import cli
+
+    assert cli.MAX_STEPS == world_check.MAX_STEPS
+
+
 def _damage(path, how):
     doc = json.loads(path.read_text())
     st = doc["state"]

@@ -331,3 +331,54 @@ def test_a_world_warning_is_printed_unless_quiet(tmp_path):
     assert f"{w}:" in out and "warning: [world] dt: one step at the top speed" in out
     code, out = run(argv + ["--quiet", "--out", str(tmp_path / "q.fz")])
     assert code == 0 and "warning" not in out
+
+
+def test_episode_options_train_with_robots_giving_way(tmp_path):
+    """--give-way / --escape-after reach the training episodes: the start's objectives
+    change, the header and the resume command carry them, and a checkpoint of a run
+    without them is another run's."""
+    base = args("coordinate", tmp_path / "plain.fz", pop=4, iters=1)
+    code, plain = run(base)
+    assert code == 0, plain
+    code, out = run(args("coordinate", tmp_path / "gw.fz", "--give-way", "3",
+                         "--escape-after", "60", pop=4, iters=1))
+    assert code == 0, out
+    assert "give way 3, escape after 60" not in plain
+    assert ", escape after 60, give way 3" in out
+    start = [ln for ln in out.splitlines() if ln.startswith("start (")]
+    assert start and start != [ln for ln in plain.splitlines() if ln.startswith("start (")]
+    text = (tmp_path / "gw.fz").read_text(encoding="utf-8")
+    assert "# episode: escape_after 60 steps, give_way 3 m\n" in text
+    assert "# episode:" not in (tmp_path / "plain.fz").read_text(encoding="utf-8")
+    # resuming the plain run with an option is another run; the same options resume
+    code, out = run(base[:-1] + [str(tmp_path / "plain.fz"), "--give-way", "3", "--resume",
+                                 "--quiet"])
+    assert code == 1 and "different run" in out, out
+    code, out = run(args("coordinate", tmp_path / "gw.fz", "--give-way", "3",
+                         "--escape-after", "60", "--resume", "--quiet", pop=4, iters=2))
+    assert code == 0, out
+
+
+def test_episode_options_are_checked():
+    for extra, code, message in (
+            (["--phase", "avoid", "--give-way", "3"], 1,
+             "--give-way means nothing in phase avoid"),
+            (["--phase", "select", "--give-way", "-1"], 2, "Invalid value for '--give-way'"),
+            (["--phase", "select", "--escape-after", "2.5"], 2,
+             "Invalid value for '--escape-after'")):
+        phase = extra[1]
+        argv = ["tune", str(RULES / FILES[phase]), "--world", str(WORLDS / WORLD[phase]),
+                "--rules", str(RULES), "--pop", "4", "--iters", "1", *extra]
+        got, out = run(argv)
+        assert got == code and message in out and "Traceback" not in out, (extra, out)
+
+
+def test_the_resume_command_repeats_the_episode_options():
+    from fzc.tune.cli import _resume_command
+    from fzc.tune.run import RunConfig
+
+    cfg = RunConfig("mgapso", pop=4, iters=2, seed=1)
+    cmd = _resume_command("r.fz", "coordinate", ["a.toml"], "rules", None, cfg, "o.fz", None,
+                          "o.ck.json", None, None, "mean",
+                          (("escape_after", 60), ("give_way", 2.5)))
+    assert "--world a.toml --escape-after 60 --give-way 2.5 --rules rules" in cmd

@@ -4,7 +4,7 @@
              [--aggregate mean|max] [--rules DIR] [--algorithm mgapso|mgapso-plain|pso] [--pop N]
              [--iters N] [--seed S] [--out OUT.fz] [--front DIR]
              [--checkpoint FILE] [--resume] [--workers N] [--scheduler ADDRESS]
-             [--quiet]
+             [--give-way M] [--escape-after N] [--quiet]
 
 Exit codes: 0 done; 1 bad input (a missing world, a phase that does not fit
 the rule file, no tunable parameters, another run's checkpoint, ...), printed
@@ -26,6 +26,7 @@ from ..cliutil import echo_diags, guarded
 from ..errors import Diagnostic, FzError
 
 MAX_POP = 100_000  # as fzc/tune/run.py (not imported here: it pulls in numpy)
+MAX_STEPS = 1_000_000  # as fzc/sim/world_check.py: the most steps a world runs
 
 PHASE_NAMES = ("avoid", "select", "coordinate")
 
@@ -64,13 +65,15 @@ def _same_file(a: str, b: str) -> bool:
 
 
 def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, front_dir,
-                    checkpoint, workers, scheduler, aggregate="mean") -> str:
+                    checkpoint, workers, scheduler, aggregate="mean", episode=()) -> str:
     """The command that continues this run (every choice spelt out)."""
     a = ["fzc", "tune", rules_file, "--phase", phase_name]
     for w in worlds:
         a += ["--world", w]
     if len(worlds) > 1:
         a += ["--aggregate", aggregate]
+    for name, value in episode:
+        a += ["--" + name.replace("_", "-"), f"{value:g}"]
     a += ["--rules", str(rdir)]
     if system:
         a += ["--system", system]
@@ -120,10 +123,20 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
               help="threads evaluating the population in this process (default: every core)")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="evaluate on a dask.distributed cluster (tcp://HOST:PORT)")
+@click.option("--give-way", type=click.FloatRange(min=0), default=0.0, show_default=True,
+              metavar="M", help="train with robots giving way (fzc sim --give-way): a robot "
+                                "with another within M metres ahead moves at 0.5 v0 (phases "
+                                "select and coordinate; 0: off)")
+@click.option("--escape-after", type=click.IntRange(min=0, max=MAX_STEPS), default=0,
+              show_default=True, metavar="N",
+              help="train with robots escaping seek-avoid cycles (fzc sim --escape-after): "
+                   "no nearer the target for N steps, a robot swaps its avoidance side "
+                   "(phases select and coordinate; 0: off)")
 @click.option("-q", "--quiet", is_flag=True, help="print nothing but errors")
 @guarded(1)
 def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm, pop, iters,
-         seed, out, front_dir, checkpoint, resume, workers, scheduler, quiet):
+         seed, out, front_dir, checkpoint, resume, workers, scheduler, give_way, escape_after,
+         quiet):
     """Tune RULES.fz's parameters in one training phase (paper section IV)."""
     from ..sim.cli import default_rules
     from . import progress as prog
@@ -162,7 +175,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
             raise FzError(Diagnostic(f"cannot make the folder: {e.strerror or e}",
                                      str(Path(f).parent)))
 
-    spec = ProblemSpec.from_files(phase_name, rules_file, worlds, rdir, system, aggregate)
+    spec = ProblemSpec.from_files(phase_name, rules_file, worlds, rdir, system, aggregate,
+                                  {"give_way": give_way, "escape_after": escape_after})
     problem = spec.build()
     if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box
         echo_diags([d for w in problem.worlds for d in w.warnings])
@@ -183,7 +197,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
                 f"phase {ph.name}, "
                 + (f"world {worlds[0]}" if len(worlds) == 1 else
                    f"worlds {', '.join(worlds)} ({aggregate} over the {len(worlds)})")
-                + f", fixed controllers from {rdir}")
+                + f", fixed controllers from {rdir}"
+                + "".join(f", {n.replace('_', ' ')} {v:g}" for n, v in spec.episode))
             say(f"{algorithm}, population {cfg.pop}, {cfg.iters} iterations, seed {cfg.seed}, "
                 f"{evaluator.describe()}"
                 + (f"; resumed after iteration {resumed_from}" if resumed_from is not None
@@ -199,7 +214,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
             click.echo(f"fzc: interrupted after iteration {e.iteration}; {e.checkpoint} holds "
                        f"it. Resume with:\n    "
                        + _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out,
-                                         front_dir, checkpoint, workers, scheduler, aggregate),
+                                         front_dir, checkpoint, workers, scheduler, aggregate,
+                                         spec.episode),
                        err=True)
             sys.exit(130)
         failures = getattr(evaluator, "failures", 0)

@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Dict, Optional, Sequence, Tuple, Union
 
@@ -84,6 +84,35 @@ PHASES: Dict[str, Phase] = {
     "coordinate": Phase("coordinate", "flc2", "phase3.toml", ("f5", "f6"), (10.0, 0.1), 100,
                         "the arrival-time coordinator (FLC2)"),
 }
+
+
+# episode options a phase may train with (`fzc tune --give-way M --escape-after N`): each
+# (the Options field, the phases it means something in)
+EPISODE_OPTIONS = {"give_way": ("select", "coordinate"),
+                   "escape_after": ("select", "coordinate")}
+
+
+def episode_options(phase_name: str, opts: Dict) -> Tuple[Tuple[str, float], ...]:
+    """The episode options of a phase as sorted (name, value) pairs, those at their
+    default (0: off) left out; checked as `Options` checks them."""
+    from ..sim.scenario import Options
+
+    out = []
+    for name in sorted(opts):
+        if name not in EPISODE_OPTIONS:
+            raise FzError(f"unknown episode option {name!r} (one of "
+                          f"{', '.join(EPISODE_OPTIONS)})")
+        value = opts[name]
+        if value == getattr(Options(), name):
+            continue
+        flag = "--" + name.replace("_", "-")
+        if phase_name not in EPISODE_OPTIONS[name]:
+            raise FzError(f"{flag} means nothing in phase {phase_name} (the avoidance "
+                          f"controller runs alone there): it goes with phases "
+                          f"{' and '.join(EPISODE_OPTIONS[name])}")
+        out.append((name, value))
+    Options(**dict(out)).numbers(1.0)  # its own checks (ranges)
+    return tuple(out)
 
 
 def phase(name: str) -> Phase:
@@ -188,6 +217,9 @@ class ProblemSpec:
 
     worlds: the training worlds, in order (one or more); `world` is the first.
     aggregate: how the per-world objectives combine ("mean" or "max").
+    episode: episode options the phase's own `Options` take on top, as sorted
+    (name, value) pairs of `EPISODE_OPTIONS` (`fzc tune --give-way`, `--escape-after`):
+    the tuned controllers then learn with robots that give way or escape.
     """
 
     phase: str
@@ -196,6 +228,7 @@ class ProblemSpec:
     worlds: Tuple[Source, ...]
     system: Optional[str] = None  # the tuned system (None: the file's only, or the one that fits)
     aggregate: str = "mean"
+    episode: Tuple[Tuple[str, float], ...] = ()
 
     def __post_init__(self):
         w = self.worlds
@@ -208,6 +241,7 @@ class ProblemSpec:
         if self.aggregate not in AGGREGATES:
             raise FzError(f"--aggregate is one of {', '.join(AGGREGATES)}, not "
                           f"{self.aggregate!r}")
+        object.__setattr__(self, "episode", episode_options(self.phase, dict(self.episode)))
 
     @property
     def world(self) -> Source:
@@ -217,7 +251,8 @@ class ProblemSpec:
     @classmethod
     def from_files(cls, phase_name: str, rules_file,
                    world_file: Union[str, Path, Sequence[Union[str, Path]]], rules_dir,
-                   system: Optional[str] = None, aggregate: str = "mean") -> "ProblemSpec":
+                   system: Optional[str] = None, aggregate: str = "mean",
+                   episode=()) -> "ProblemSpec":
         """world_file: one world file or a sequence of them (scored together)."""
         from ..sim.scenario import FILES, ROLES
 
@@ -239,7 +274,8 @@ class ProblemSpec:
                     f"the fixed {role} controller {f} is not in this folder (--rules DIR needs "
                     f"{', '.join(FILES)})", str(rules_dir)))
             fixed.append((role, Source.read(p, "rule file")))
-        return cls(ph.name, tuned, tuple(fixed), worlds, system, aggregate)
+        return cls(ph.name, tuned, tuple(fixed), worlds, system, aggregate,
+                   tuple(dict(episode).items()))
 
     @property
     def key(self) -> str:
@@ -255,6 +291,8 @@ class ProblemSpec:
         else:
             parts["worlds"] = [w.text for w in self.worlds]
             parts["aggregate"] = self.aggregate
+        if self.episode:  # a run without them keeps the key it always had
+            parts["episode"] = dict(self.episode)
         h.update(json.dumps(parts, sort_keys=True).encode("utf-8"))
         return h.hexdigest()
 
@@ -409,7 +447,7 @@ class Problem:
                             for src in spec.worlds)
         self.world = self.worlds[0]
         self.aggregate = spec.aggregate
-        self.options = ph.options()
+        self.options = replace(ph.options(), **dict(spec.episode))
         self.failures = 0
 
     @property

@@ -298,6 +298,10 @@ def header(problem, cfg: RunConfig, F_row, index: Optional[int] = None) -> Dict[
         h["worlds"] = ", ".join(worlds)
         h["aggregate"] = (f"{problem.spec.aggregate} of each objective over the "
                           f"{len(worlds)} worlds")
+    if problem.spec.episode:
+        units = {"give_way": "m", "escape_after": "steps"}
+        h["episode"] = ", ".join(f"{n} {v:g} {units.get(n, '')}".rstrip()
+                                 for n, v in problem.spec.episode)
     h.update({"algorithm": cfg.algorithm,
               "seed": str(cfg.seed), "population": str(cfg.pop), "iterations": str(cfg.iters),
               "objectives": objs, "weighted sum (eq 24)": f"{ws} = {_g(w)}"})
