@@ -199,6 +199,9 @@ def plot_world(world, result=None, path=None, title: Optional[str] = None) -> No
     targets = [sc.target] + [p for _, p in sc.retarget]
     for k, (tx, ty) in enumerate(targets):
         ax.add_patch(Circle((tx, ty), sc.d_miss, fill=False, ls="--", edgecolor="tab:red"))
+        if sc.approach == "lanes":  # the ring the robots go round to their lanes
+            ax.add_patch(Circle((tx, ty), sc.lane_ring, fill=False, ls=":", lw=0.8,
+                                edgecolor="tab:red"))
         ax.plot(tx, ty, marker="*", ms=14 if k == 0 else 10, color="tab:red", zorder=5)
     colours = [f"C{i % 10}" for i in range(len(sc.starts))]
     for i, (x, y, h) in enumerate(sc.starts):

@@ -292,3 +292,17 @@ def test_lanes_by_a_wall_bring_the_team_in_on_the_open_side(ctl):
     # sent there to crowd in beside the others (bearings 3 deg apart, 20 steps late)
     gaps = _circular_gaps(np.radians(deg))
     assert np.degrees(gaps.min()) > 0.98 * math.degrees(lane_angle(0.5, 5.0, 0.5))
+
+
+def test_the_map_draws_the_lanes_ring():
+    pytest.importorskip("matplotlib")
+    from matplotlib.patches import Circle
+
+    from fzc.plot import plot_world
+
+    def radii(extra):
+        fig = plot_world(parse_world(SC + extra))
+        return sorted(p.radius for p in fig.axes[0].patches if isinstance(p, Circle))
+
+    assert radii("") == [5.0]  # the arrival circle
+    assert radii('approach = "lanes"\nlane_ring = 20\n') == [5.0, 20.0]
