@@ -380,5 +380,5 @@ def test_the_resume_command_repeats_the_episode_options():
     cfg = RunConfig("mgapso", pop=4, iters=2, seed=1)
     cmd = _resume_command("r.fz", "coordinate", ["a.toml"], "rules", None, cfg, "o.fz", None,
                           "o.ck.json", None, None, "mean",
-                          (("escape_after", 60), ("give_way", 2.5)))
-    assert "--world a.toml --escape-after 60 --give-way 2.5 --rules rules" in cmd
+                          (("escape_after", 60), ("give_way", 2.123456789)))
+    assert "--world a.toml --escape-after 60 --give-way 2.123456789 --rules rules" in cmd

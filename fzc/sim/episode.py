@@ -15,7 +15,9 @@ One step, all robots seeing the poses of the step's start:
   2. stop rule (phase 1): any clearance min(L) - radius <= stop_clear ends it;
   3. FLC2 (if on): rank, (alpha_1, alpha_n), eq 3, heading offsets eqs 4-5;
   4. per robot: the switch (fuzzy selector, hand-coded, avoid-only,
-     seek-only) picks seek (turn toward theta_tgt, or theta_adj with FLC2) or
+     seek-only) picks seek (turn toward theta_tgt, or theta_adj with FLC2;
+     with [scenario] approach = "lanes", toward the point of the robot's
+     lane, approach.py, which also gives FLC2's D_i and the selector's d_tgt) or
      avoid (the avoidance controller's heading change, degrees -> radians;
      with the fuzzy selector and escape_after, on the mirrored scan with the
      turn negated while the robot's side is swapped); its speed alpha_i v0

@@ -72,8 +72,8 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
         a += ["--world", w]
     if len(worlds) > 1:
         a += ["--aggregate", aggregate]
-    for name, value in episode:
-        a += ["--" + name.replace("_", "-"), f"{value:g}"]
+    for name, value in episode:  # str: a float written back exactly (the key holds it)
+        a += ["--" + name.replace("_", "-"), str(value)]
     a += ["--rules", str(rdir)]
     if system:
         a += ["--system", system]
