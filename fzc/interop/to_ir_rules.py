@@ -138,18 +138,24 @@ class RuleConverter:
         if n.term is None:
             # `x is any` (no term) is 1 in fuzzylite; `x is any T` is 1 too, but for
             # a NaN x, where .fz gives NaN as it does for every condition on a NaN input
-            if not v.terms or tuple(n.hedges[-1:]) != ("any",):
-                self.p.missing(f"'{n.var} is {' '.join(n.hedges)}' with no term "
-                               f"(written 'x is any T' in .fz, T one of x's terms)", n.pos)
-                return None
-            term = v.terms[0].name
-            self.p.warn(f"'{n.var} is any' is written '{n.var} is any {term}': the same "
-                        f"(1) but for a NaN '{n.var}', which .fz propagates", n.pos)
-            return ir.Is(n.var, term, tuple(n.hedges))
+            return self._no_term(n, v.terms, "x", lambda term: f"a NaN '{n.var}'")
         if n.term not in {t.name for t in v.terms}:
             self.p.error(f"input '{n.var}' has no term '{n.term}'", n.term_pos)
             return None
         return ir.Is(n.var, n.term, tuple(n.hedges))
+
+    def _no_term(self, n: m.Prop, terms, letter: str, nan_case) -> Optional[ir.Expr]:
+        """`v is any` with no term: written `v is any T`, T the variable's first term
+        (a warning names what differs: nan_case(T)); other hedges with no term, or a
+        variable with no terms, cannot be said in .fz."""
+        if not terms or tuple(n.hedges[-1:]) != ("any",):
+            self.p.missing(f"'{n.var} is {' '.join(n.hedges)}' with no term (written "
+                           f"'{letter} is any T' in .fz, T one of {letter}'s terms)", n.pos)
+            return None
+        term = terms[0].name
+        self.p.warn(f"'{n.var} is any' is written '{n.var} is any {term}': the same (1) but "
+                    f"for {nan_case(term)}, which .fz propagates", n.pos)
+        return ir.Is(n.var, term, tuple(n.hedges))
 
     def _chained(self, n: m.Prop) -> Optional[ir.Expr]:
         o = self.outputs[n.var]
@@ -159,16 +165,9 @@ class RuleConverter:
             # hedges (`not` too); in .fz too (`x is any` names a term, as for inputs)
             return ir.Is(n.var, n.term or o.terms[0].name, tuple(n.hedges))
         if n.term is None:
-            if not o.terms or tuple(n.hedges[-1:]) != ("any",):
-                self.p.missing(f"'{n.var} is {' '.join(n.hedges)}' with no term "
-                               f"(written 'y is any T' in .fz, T one of y's terms)", n.pos)
-                return None
             # `y is any` is 1 in fuzzylite; `y is any T` is 1 too, but for a NaN degree
-            term = o.terms[0].name
-            self.p.warn(f"'{n.var} is any' is written '{n.var} is any {term}': the same "
-                        f"(1) but for a NaN degree of '{n.var} is {term}', which .fz "
-                        f"propagates", n.pos)
-            return ir.Is(n.var, term, tuple(n.hedges))
+            return self._no_term(n, o.terms, "y",
+                                 lambda term: f"a NaN degree of '{n.var} is {term}'")
         if n.term not in {t.name for t in o.terms}:
             self.p.error(f"output '{n.var}' has no term '{n.term}'", n.term_pos)
             return None
