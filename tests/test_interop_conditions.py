@@ -192,6 +192,9 @@ def test_weights_hedges_and_before_any_rule_concludes_it():
     got = conforms(text)
     assert "rule: if y is c or x is hi then z is b" in got
     assert "rule: if y is any a and v is hi then z is a" in got
+    warned = [d.message for d in interop.import_text(text, "w.fll").warnings]
+    assert ("'y is any' is written 'y is any a': the same (1) but for a NaN degree of "
+            "'y is a', which .fz propagates") in warned
 
 
 def test_tsk_and_tsukamoto_outputs_with_and_without_aggregation():
