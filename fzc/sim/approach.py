@@ -79,10 +79,8 @@ def _clear_of(w, t, px, py, need):
         if odd:
             return False
     for c in range(w.circ.shape[0]):
-        own = w.cown[c]
-        cx = w.circ[c, 0] - px + (w.offs[t, own, 0] if own >= 0 else 0.0)
-        cy = w.circ[c, 1] - py + (w.offs[t, own, 1] if own >= 0 else 0.0)
-        if math.sqrt(cx * cx + cy * cy) - w.circ[c, 2] < need:
+        cx, cy = lidar.disc_centre(w, t, c)
+        if math.sqrt((cx - px) ** 2 + (cy - py) ** 2) - w.circ[c, 2] < need:
             return False
     return True
 
@@ -94,9 +92,8 @@ def _crosses(w, t, x0, y0, x1, y1):
     lox, hix = min(x0, x1), max(x0, x1)
     loy, hiy = min(y0, y1), max(y0, y1)
     for g in range(w.grp.shape[0]):
-        s0, s1, own = w.grp[g, 0], w.grp[g, 1], w.grp[g, 2]
-        ox = w.offs[t, own, 0] if own >= 0 else 0.0
-        oy = w.offs[t, own, 1] if own >= 0 else 0.0
+        s0, s1 = w.grp[g, 0], w.grp[g, 1]
+        ox, oy, _, _ = lidar.group_gap(w, t, g, x0, y0)
         if (w.gbox[g, 0] + ox > hix or w.gbox[g, 2] + ox < lox
                 or w.gbox[g, 1] + oy > hiy or w.gbox[g, 3] + oy < loy):
             continue
@@ -110,9 +107,7 @@ def _crosses(w, t, x0, y0, x1, y1):
             if (d1 > 0.0) != (d2 > 0.0) and (d3 > 0.0) != (d4 > 0.0):
                 return True
     for c in range(w.circ.shape[0]):
-        own = w.cown[c]
-        cx = w.circ[c, 0] + (w.offs[t, own, 0] if own >= 0 else 0.0)
-        cy = w.circ[c, 1] + (w.offs[t, own, 1] if own >= 0 else 0.0)
+        cx, cy = lidar.disc_centre(w, t, c)
         if lidar.segment_distance(x0 - cx, y0 - cy, x1 - cx, y1 - cy) < w.circ[c, 2]:
             return True
     return False

@@ -177,6 +177,15 @@ def group_gap(w, t, g, px, py):
 
 
 @_nb
+def disc_centre(w, t, c):
+    """Circle obstacle c's centre at step t (its motion's displacement added)."""
+    own = w.cown[c]
+    if own < 0:
+        return w.circ[c, 0], w.circ[c, 1]
+    return w.circ[c, 0] + w.offs[t, own, 0], w.circ[c, 1] + w.offs[t, own, 1]
+
+
+@_nb
 def sense(w, t, px, py, h, me, X, Y, active, u, L):
     """Fill L (sectors) for a robot at (px, py, h) at step t, with the world w
     (see scenario.Arrays) and the other active robots as discs (unless the
@@ -215,9 +224,9 @@ def sense(w, t, px, py, h, me, X, Y, active, u, L):
         if odd:
             inside = True
     for c in range(w.circ.shape[0]):
-        own = w.cown[c]
-        cx = w.circ[c, 0] - px + (w.offs[t, own, 0] if own >= 0 else 0.0)
-        cy = w.circ[c, 1] - py + (w.offs[t, own, 1] if own >= 0 else 0.0)
+        cx, cy = disc_centre(w, t, c)
+        cx -= px
+        cy -= py
         r = w.circ[c, 2]
         if abs(cx) - r > cull or abs(cy) - r > cull:
             continue

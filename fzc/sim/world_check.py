@@ -227,14 +227,15 @@ def lanes_turn_floor(world: World) -> float:
     return world.scenario.d_miss + ALPHA_HI * rb.speed / rb.omega_max
 
 
-def lanes_warning(world: World) -> Optional[str]:
+def lanes_warning(world: World):
+    """(message, hint) of a ring too tight to go round, or None."""
     sc = world.scenario
     floor = lanes_turn_floor(world)
     if sc.approach != "lanes" or sc.lane_ring >= floor:
         return None
     return (f"[scenario] lane_ring {sc.lane_ring:g} m is less than d_miss plus the turning "
             f"radius at the top speed ({floor:.3g} m): robots may not follow the ring to "
-            f"their lanes")
+            f"their lanes", f"lane_ring = {math.ceil(floor)} or more")
 
 
 def with_approach(world: World, approach: str) -> World:
@@ -250,21 +251,20 @@ def with_approach(world: World, approach: str) -> World:
             f"approach lanes: the lanes' ring ({sc.lane_ring:g} m) must be wider than the "
             f"arrival circle (d_miss {sc.d_miss:g} m); set [scenario] lane_ring", world.path))
     out = replace(world, scenario=replace(sc, approach=approach))
-    msg = lanes_warning(out)
-    if msg is None or msg in (d.message for d in world.warnings):
+    warned = lanes_warning(out)
+    if warned is None or warned[0] in (d.message for d in world.warnings):
         return out
-    d = Diagnostic(msg, world.path, severity="warning",
-                   hint=f"lane_ring = {math.ceil(lanes_turn_floor(out))} or more")
+    d = Diagnostic(warned[0], world.path, severity="warning", hint=warned[1])
     return replace(out, warnings=world.warnings + (d,))
 
 
 def _check_lanes(src: Source, world: World) -> tuple:
-    msg = lanes_warning(world)
-    if msg is None:
+    warned = lanes_warning(world)
+    if warned is None:
         return ()
     line = src.lines.key("scenario", 0, "lane_ring") or src.lines.key("scenario", 0, "approach")
-    return (replace(src.error(msg, line).diagnostics[0], severity="warning",
-                    hint=f"lane_ring = {math.ceil(lanes_turn_floor(world))} or more"),)
+    return (replace(src.error(warned[0], line).diagnostics[0], severity="warning",
+                    hint=warned[1]),)
 
 
 def _check_places(world: World, src: Source) -> tuple:
