@@ -202,6 +202,9 @@ def plot_world(world, result=None, path=None, title: Optional[str] = None) -> No
         if sc.approach == "lanes":  # the ring the robots go round to their lanes
             ax.add_patch(Circle((tx, ty), sc.lane_ring, fill=False, ls=":", lw=0.8,
                                 edgecolor="tab:red"))
+            if sc.lane_hold:  # where they wait for the team
+                ax.add_patch(Circle((tx, ty), sc.lane_hold, fill=False, ls="-.", lw=0.6,
+                                    edgecolor="tab:red"))
         ax.plot(tx, ty, marker="*", ms=14 if k == 0 else 10, color="tab:red", zorder=5)
     colours = [f"C{i % 10}" for i in range(len(sc.starts))]
     for i, (x, y, h) in enumerate(sc.starts):

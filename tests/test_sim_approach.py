@@ -306,3 +306,4 @@ def test_the_map_draws_the_lanes_ring():
 
     assert radii("") == [5.0]  # the arrival circle
     assert radii('approach = "lanes"\nlane_ring = 20\n') == [5.0, 20.0]
+    assert radii('approach = "lanes"\nlane_ring = 20\nlane_hold = 9\n') == [5.0, 9.0, 20.0]

@@ -29,6 +29,8 @@ the nearest. The distance FLC2 ranks the robots by is the
 route's length (`guide`): to the ring point, round the ring to the lane, and in
 to the target. A robot in its lane takes no heading offset from eqs 4-5 (that
 would steer it across its neighbours' lanes); it loses time by speed alone.
+With `lane_hold`, robots wait in their lanes for the team before they go in
+(fzc/sim/episode.py, `_release` and `_hold_speed`).
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ LOOKAHEAD = math.radians(30.0)
 BEARINGS = 360  # the bearings round the target a lane may take (1 deg apart)
 MAX_POINTS = 256  # the most points free_bearings checks along one lane
 PURSUIT = 1.0  # m: the look-ahead along the lane once in it (tighter tracks it better)
+RING_MARGIN = 1.0  # m: a robot this far outside the ring, or nearer, is on it
 
 
 @_nb
@@ -241,18 +244,19 @@ def assign(X, Y, active, tx, ty, delta, free, phi):
 
 
 @_nb
-def guide(x, y, tx, ty, ring, d_miss, lead, phi, inbound):
+def guide(x, y, tx, ty, ring, d_miss, lead, phi, inbound, stop=0.0):
     """(aim x, aim y, route length to the target, inbound) for one robot; lead: how
     far (rad) ahead of its lane a robot on the ring turns in (its turning radius
-    over the ring's)."""
+    over the ring's); stop: once inbound, aim no nearer the target than this (the
+    lane's hold point, while the team waits: lane_hold)."""
     dx, dy = x - tx, y - ty
     rho = math.sqrt(dx * dx + dy * dy)
     psi = math.atan2(dy, dx)
     d = robots.wrap(phi - psi)
     if not inbound:
-        inbound = rho <= ring + 1.0 and abs(d) <= lead
+        inbound = rho <= ring + RING_MARGIN and abs(d) <= lead
     if inbound:  # pure pursuit along the lane, to a point inside the arrival circle
-        along = max(0.5 * d_miss, rho * math.cos(d) - PURSUIT)
+        along = max(0.5 * d_miss, stop, rho * math.cos(d) - PURSUIT)
         return tx + along * math.cos(phi), ty + along * math.sin(phi), rho, True
     a = psi + min(LOOKAHEAD, max(-LOOKAHEAD, d))
     ax = tx + ring * math.cos(a)

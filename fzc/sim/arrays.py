@@ -22,8 +22,8 @@ from . import geometry as geo
 Arrays = namedtuple("Arrays", [
     "seg", "grp", "gbox", "circ", "cown", "offs", "targets", "noise", "starts",
     "dt", "v0", "radius", "max_turn", "lidar_range", "fov", "sectors", "model", "rays",
-    "see_robots", "d_miss", "max_steps", "lane_ring", "lane_gap"],
-    defaults=(0.0, 0.5))  # lane_ring 0: approach = "point" (no lanes)
+    "see_robots", "d_miss", "max_steps", "lane_ring", "lane_gap", "lane_hold", "lane_wait"],
+    defaults=(0.0, 0.5, 0.0, 0))  # lane_ring 0: approach = "point" (no lanes); lane_hold 0: none
 
 Opts = namedtuple("Opts", [
     "switch", "coordination", "theta_max_adj", "adj_sign", "switch_dist", "stop_clear",
@@ -115,4 +115,6 @@ def world_arrays(world) -> Arrays:
         see_robots=bool(lid.see_robots),
         d_miss=float(world.scenario.d_miss), max_steps=int(T),
         lane_ring=float(world.scenario.lane_ring) if world.scenario.approach == "lanes" else 0.0,
-        lane_gap=float(world.scenario.lane_gap))
+        lane_gap=float(world.scenario.lane_gap),
+        lane_hold=float(world.scenario.lane_hold) if world.scenario.approach == "lanes" else 0.0,
+        lane_wait=int(world.scenario.lane_wait))

@@ -68,9 +68,13 @@ def _write(path: str, text: str) -> None:
 @click.option("--approach", type=click.Choice(APPROACHES), default=None,
               help="replace [scenario] approach: every robot seeks the target (point, the "
                    "paper's) or each comes in along its own lane round it (lanes)")
+@click.option("--lane-hold", type=click.FloatRange(min=0), default=None, metavar="M",
+              help="replace [scenario] lane_hold: with lanes, each robot waits in its lane "
+                   "M metres from the target until the team is there, then all go in "
+                   "together (0: no wait)")
 @guarded(1)
 def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed,
-        escape_after, give_way, see_robots, approach):
+        escape_after, give_way, see_robots, approach, lane_hold):
     """Run WORLD.toml with the paper's control stack; print per-robot results."""
     from .scenario import Controllers, Options, run_episode
     from .world import load_world
@@ -78,17 +82,11 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     if seed is not None and seed < 0:
         raise FzError(Diagnostic(f"--seed must be >= 0, got {seed}", world))
     w = load_world(world, seed=seed)
-    echo_diags(w.warnings)
     if robots is not None:
         w = w.with_robots(robots)
-    if see_robots is not None:
-        from dataclasses import replace
-
-        w = replace(w, lidar=replace(w.lidar, see_robots=see_robots))
-    if approach is not None:
-        n_warned = len(w.warnings)
-        w = with_approach(w, approach)
-        echo_diags(w.warnings[n_warned:])
+    if approach is not None or lane_hold is not None or see_robots is not None:
+        w = with_approach(w, approach, lane_hold, see_robots)  # warnings as replaced
+    echo_diags(w.warnings)
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)
     opts = Options(switch=switch, coordination=not no_coordination, escape_after=escape_after,
@@ -100,7 +98,9 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
                + (f", giving way within {give_way:g} m" if give_way else "")
                + ("" if w.lidar.see_robots else ", robots unseen by each other")
                + (f", lanes from a {w.scenario.lane_ring:g} m ring"
-                  if w.scenario.approach == "lanes" else ""))
+                  if w.scenario.approach == "lanes" else "")
+               + (f", waiting for the team {w.scenario.lane_hold:g} m out"
+                  if w.scenario.approach == "lanes" and w.scenario.lane_hold else ""))
     click.echo(res.summary())
     if json_out:
         _write(json_out, res.dumps())

@@ -22,6 +22,10 @@ One step, all robots seeing the poses of the step's start:
      with the fuzzy selector and escape_after, on the mirrored scan with the
      turn negated while the robot's side is swapped); its speed alpha_i v0
      (FLC2) or v0, and 0.5 v0 while it gives way (give_way) to a robot ahead;
+     with [scenario] lane_hold, bounded by the hold (`_hold_speed`): off its lane
+     never into the hold circle, in it onto its hold point, 0 while it waits
+     there for the team, and once the team goes in (`_release`) timed so that
+     those that waited arrive together (FLC2 reads the speed the stack asked for);
      a controller's held outputs (`hold: yes`) keep each robot's own last value
      (FLC2's: the team's), from the output's default at the start;
   5. move (robots.step), arrival by interpolation, leave the map.
@@ -107,6 +111,92 @@ def _gives_way(i, X, Y, H, active, dist, angle):
     return False
 
 
+HOLD_TOL = 0.05  # m: a robot this near its lane's hold point waits there
+FACE_TOL = math.radians(1.0)  # a robot facing its hold point (or, waiting, in) this nearly
+FACE_WIDE = math.radians(60.0)  # ... and further than a step from it, this nearly
+
+
+@_nb
+def _hold_point(tx, ty, phi, hold):
+    """Where robot with lane phi waits: on its lane, `hold` from the target."""
+    return tx + hold * math.cos(phi), ty + hold * math.sin(phi)
+
+
+@_nb
+def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, tx, ty, hold,
+             wait, d_miss):
+    """lane_hold at step t: mark the robots now waiting (inbound, within HOLD_TOL of
+    their lane's hold point); (whether the team has gone in, the step the first began
+    to wait, the distance the farthest of those that went in has left to the arrival
+    circle). The team goes in once every active robot waits facing in along its lane
+    (its seek bearing brg within FACE_TOL: it turns where it stands), or `wait` steps
+    (0: no limit) after the first began to wait; then it stays gone and the waiting
+    mark names those that went."""
+    if not released:
+        released = True
+        for i in range(D.shape[0]):
+            if active[i]:
+                hx, hy = _hold_point(tx, ty, phi[i], hold)
+                if inb[i] and (X[i] - hx) ** 2 + (Y[i] - hy) ** 2 <= HOLD_TOL * HOLD_TOL:
+                    waiting[i] = True
+                    if first_wait < 0:
+                        first_wait = t
+                if not waiting[i] or abs(brg[i]) > FACE_TOL:
+                    released = False
+        if not released and wait > 0 and first_wait >= 0 and t - first_wait >= wait:
+            released = True
+    far = 0.0
+    if released:
+        for i in range(D.shape[0]):
+            if active[i] and waiting[i]:
+                far = max(far, D[i] - d_miss)
+    return released, first_wait, far
+
+
+@_nb
+def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, far, hold, tx, ty,
+                d_miss, v0, dt, max_turn):
+    """A robot's speed under lane_hold: s (as the stack set it) until the team goes in,
+    but
+      - in its lane (inbound, making for its hold point, approach.guide's `stop`):
+        no further along its heading than the hold point's foot on it, and only
+        while it faces the point within FACE_WIDE, or, within a step of it, within
+        FACE_TOL; otherwise it turns where it stands. So it stops on the point, and
+        does not circle it (slowed to the distance left alone, a robot facing across
+        its point circles it, its turning radius shrinking no faster than the gap);
+      - out of it: never into the hold circle (radius `hold` round the target
+        (tx, ty)): the move stops where it would cross it;
+    0 while it waits; once the team goes in, v0 times its distance left d - d_miss over
+    the farthest's, so that all cross the arrival circle together (a robot that was
+    not waiting then goes on at s)."""
+    if released:
+        if not waiting:
+            return s
+        if far <= 0.0:
+            return v0
+        return v0 * min(coordinator.ALPHA_HI, max(0.0, (d - d_miss) / far))
+    if waiting:
+        return 0.0
+    if inbound:
+        hx, hy = _hold_point(tx, ty, phi, hold)
+        gap = math.sqrt((hx - x) ** 2 + (hy - y) ** 2)
+        h1 = h + robots.clip_turn(turn, max_turn)
+        e = robots.wrap(math.atan2(hy - y, hx - x) - h1)
+        if abs(e) > (FACE_TOL if gap <= s * dt else FACE_WIDE):
+            return 0.0
+        return min(s, gap * math.cos(e) / dt)
+    r0 = math.sqrt((x - tx) ** 2 + (y - ty) ** 2)
+    if r0 < hold - HOLD_TOL:
+        return s  # inside already (a new target): it makes for its lane
+    x1, y1, _, _ = robots.step(x, y, h, turn, s, dt, max_turn)
+    r1 = math.sqrt((x1 - tx) ** 2 + (y1 - ty) ** 2)
+    if r1 >= hold or r1 >= r0:
+        return s
+    if r0 <= hold:
+        return 0.0  # on the circle, heading in
+    return s * max(0.0, robots.crossing(x, y, x1, y1, tx, ty, hold))
+
+
 @_nb
 def _count_pose(w, t, i, X, Y, H, active, u, L, resf, resi):
     """Collision and contact counts of robot i's pose against the world at step t."""
@@ -138,6 +228,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     brg = np.empty(n)
     turn = np.empty(n)
     spd = np.empty(n)
+    asked = np.empty(n)
     beh = np.zeros(n, np.int64)
     order = np.empty(n, np.int64)
     L = np.empty((n, S))
@@ -166,6 +257,12 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     inb = np.zeros(n, np.bool_)
     free = np.ones(approach.BEARINGS, np.bool_)
     Dsel = np.empty(n)
+    # lane_hold: who waits in its lane for the team, and whether the team has gone in
+    holds = lanes and w.lane_hold > 0.0
+    waiting = np.zeros(n, np.bool_)  # after the team goes in: those that went together
+    released = False
+    first_wait = -1  # the step the first robot began to wait
+    far = 0.0
     # held outputs (hold: yes): each robot's own last values, FLC2's one team's
     hA = _hold_state(auxA, AVOID_HOLD_AUX, n)
     hS = _hold_state(auxS, SELECT_HOLD_AUX, n)
@@ -193,6 +290,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             approach.free_bearings(w, t, tx, ty, free)  # a new target: new lanes
             approach.assign(X, Y, active, tx, ty, lane_angle, free, phi)
             inb[:] = False
+            waiting[:] = False
+            released = False
+            first_wait = -1
         # 1. sense
         for i in range(n):
             if not active[i]:
@@ -218,8 +318,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
         for i in range(n):
             if active[i]:
                 if lanes:
-                    ax, ay, D[i], inb[i] = approach.guide(X[i], Y[i], tx, ty, w.lane_ring,
-                                                          w.d_miss, lane_lead, phi[i], inb[i])
+                    ax, ay, D[i], inb[i] = approach.guide(
+                        X[i], Y[i], tx, ty, w.lane_ring, w.d_miss, lane_lead, phi[i], inb[i],
+                        w.lane_hold if holds and not released and not waiting[i] else 0.0)
                     brg[i], Dsel[i] = robots.bearing(X[i], Y[i], H[i], ax, ay)
                 else:
                     brg[i], D[i] = robots.bearing(X[i], Y[i], H[i], tx, ty)
@@ -230,6 +331,10 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 if record:
                     for j in range(S):
                         scan[t, i, j] = L[i, j]
+        if holds:
+            released, first_wait, far = _release(t, X, Y, brg, D, phi, inb, active, waiting,
+                                                 released, first_wait, tx, ty, w.lane_hold,
+                                                 w.lane_wait, w.d_miss)
         # 3. coordination
         if coord:
             m = coordinator.rank(D, active, order)
@@ -263,8 +368,14 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             elif o.switch == AVOID_ONLY:
                 seek = False
             if seek:
-                # eqs 4-5's offset, but not off a lane (approach = "lanes", inbound)
-                turn[i] = brg[i] + adj[i] if coord and not inb[i] else brg[i]
+                # eqs 4-5's offset, but not off a lane (approach = "lanes", inbound), nor
+                # (lane_hold) on the way round the ring to it: the team waits for it there,
+                # and an offset that turns it in would hold it at the hold circle
+                offset = coord and not inb[i]
+                if offset and holds:
+                    offset = ((X[i] - tx) ** 2 + (Y[i] - ty) ** 2
+                              > (w.lane_ring + approach.RING_MARGIN) ** 2)
+                turn[i] = brg[i] + adj[i] if offset else brg[i]
                 beh[i] = B_SEEK
             else:
                 if mirrored:
@@ -281,6 +392,11 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             if o.give_way > 0.0 and _gives_way(i, X, Y, H, active, o.give_way,
                                                 o.give_way_angle):
                 spd[i] = min(spd[i], coordinator.ALPHA_LO * w.v0)
+            asked[i] = spd[i]
+            if holds:
+                spd[i] = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
+                                     waiting[i], released, far, w.lane_hold, tx, ty, w.d_miss,
+                                     w.v0, w.dt, w.max_turn)
         # 5. move and arrive
         any_left = False
         for i in range(n):
@@ -298,7 +414,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 left[i] = True
                 any_left = True
             X[i], Y[i], H[i] = x1, y1, h1
-            v[i] = spd[i]
+            v[i] = asked[i]  # FLC2 reads the speed the stack asked for (lane_hold may stop it)
             resf[i, F_PATH] += ds
             resi[i, I_STEPS] = t + 1
             if record:

@@ -1,6 +1,7 @@
 """Unicycle kinematics: turn, move, arrive.
 
-A robot never stops before it arrives. Each step it turns by the asked-for
+A robot never stops before it arrives (but where [scenario] lane_hold has it wait
+for the team: fzc/sim/episode.py). Each step it turns by the asked-for
 heading change clipped to +-omega_max * dt, then moves forward speed * dt
 along its new heading (semi-implicit Euler: the step's control acts in the
 step; the position update is the Euler step of the new heading). A robot

@@ -203,8 +203,12 @@ def _scenario(t: Table, max_steps: int, size) -> Scenario:
     approach = t.choice("approach", APPROACHES, "point")
     lane_ring = t.num("lane_ring", Scenario.lane_ring, lo=0, lo_open=True, unit="m")
     lane_gap = t.num("lane_gap", Scenario.lane_gap, lo=0, unit="m")
+    lane_hold = t.num("lane_hold", Scenario.lane_hold, lo=0, unit="m")  # 0: no hold
+    lane_wait = t.num("lane_wait", Scenario.lane_wait, lo=0, hi=max_steps, integer=True)
+    if t.has("lane_wait") and not t.has("lane_hold"):
+        raise t.fail("lane_wait", "'lane_wait' goes with lane_hold")
     if approach != "lanes":
-        for k in ("lane_ring", "lane_gap"):
+        for k in ("lane_ring", "lane_gap", "lane_hold"):
             if t.has(k):
                 raise t.fail(k, f"'{k}' goes with approach = \"lanes\"")
     elif lane_ring <= d_miss:
@@ -214,9 +218,14 @@ def _scenario(t: Table, max_steps: int, size) -> Scenario:
     elif lane_ring > math.hypot(*size):
         raise t.fail("lane_ring", f"the lanes' ring ({lane_ring:g} m) is wider than the "
                                   f"box's diagonal ({math.hypot(*size):.4g} m)")
+    elif lane_hold and not d_miss < lane_hold < lane_ring:
+        raise t.fail("lane_hold", f"lane_hold ({lane_hold:g} m) must lie between d_miss "
+                                  f"({d_miss:g} m) and lane_ring ({lane_ring:g} m): robots "
+                                  f"wait in their lanes, inside the ring")
     t.done()
     return Scenario(target=target, starts=starts, d_miss=d_miss, retarget=tuple(retarget),
-                    approach=approach, lane_ring=lane_ring, lane_gap=lane_gap)
+                    approach=approach, lane_ring=lane_ring, lane_gap=lane_gap,
+                    lane_hold=lane_hold, lane_wait=int(lane_wait))
 
 
 def lanes_turn_floor(world: World) -> float:
@@ -227,44 +236,75 @@ def lanes_turn_floor(world: World) -> float:
     return world.scenario.d_miss + ALPHA_HI * rb.speed / rb.omega_max
 
 
-def lanes_warning(world: World):
-    """(message, hint) of a ring too tight to go round, or None."""
+def lanes_warnings(world: World) -> tuple:
+    """(message, hint, key) of each thing about the world's lanes that warns: a ring too
+    tight to go round (key lane_ring), a hold with robots that see each other (key
+    lane_hold)."""
     sc = world.scenario
+    if sc.approach != "lanes":
+        return ()
+    out = []
     floor = lanes_turn_floor(world)
-    if sc.approach != "lanes" or sc.lane_ring >= floor:
-        return None
-    return (f"[scenario] lane_ring {sc.lane_ring:g} m is less than d_miss plus the turning "
-            f"radius at the top speed ({floor:.3g} m): robots may not follow the ring to "
-            f"their lanes", f"lane_ring = {math.ceil(floor)} or more")
+    if sc.lane_ring < floor:
+        out.append((f"[scenario] lane_ring {sc.lane_ring:g} m is less than d_miss plus the "
+                    f"turning radius at the top speed ({floor:.3g} m): robots may not follow "
+                    f"the ring to their lanes", f"lane_ring = {math.ceil(floor)} or more",
+                    "lane_ring"))
+    if sc.lane_hold and world.lidar.see_robots:
+        out.append(("[scenario] lane_hold with robots that see each other: they steer round "
+                    "the waiting ones and crowd at the hold circle, and may not reach their "
+                    "hold points (docs/tuning.md, \"Waiting for the team\")",
+                    "[lidar] see_robots = false", "lane_hold"))
+    return tuple(out)
 
 
-def with_approach(world: World, approach: str) -> World:
-    """The world with [scenario] approach replaced (`fzc sim --approach`), checked as
-    the key would be: its lane ring wider than d_miss; a tight ring warns."""
+def with_approach(world: World, approach: Optional[str] = None,
+                  hold: Optional[float] = None, see_robots: Optional[bool] = None) -> World:
+    """The world with [scenario] approach, lane_hold and/or [lidar] see_robots replaced
+    (`fzc sim --approach`, `--lane-hold`, `--see-robots`), checked as the keys would
+    be: the lane ring wider than d_miss, the hold between them, with lanes only. Its
+    warnings are then what lanes_warnings finds now: those that no longer hold are
+    dropped, and one the world has already is not added again."""
     from ..errors import Diagnostic, FzError
 
+    sc = world.scenario
+    approach = sc.approach if approach is None else approach
     if approach not in APPROACHES:
         raise FzError(f"approach is one of {', '.join(APPROACHES)}, not {approach!r}")
-    sc = world.scenario
     if approach == "lanes" and sc.lane_ring <= sc.d_miss:
         raise FzError(Diagnostic(
             f"approach lanes: the lanes' ring ({sc.lane_ring:g} m) must be wider than the "
             f"arrival circle (d_miss {sc.d_miss:g} m); set [scenario] lane_ring", world.path))
-    out = replace(world, scenario=replace(sc, approach=approach))
-    warned = lanes_warning(out)
-    if warned is None or warned[0] in (d.message for d in world.warnings):
-        return out
-    d = Diagnostic(warned[0], world.path, severity="warning", hint=warned[1])
-    return replace(out, warnings=world.warnings + (d,))
+    if approach != "lanes":
+        hold = 0.0 if hold is None else hold
+        if hold:
+            raise FzError(Diagnostic("lane hold: robots wait in their lanes, so it needs "
+                                     "approach lanes (--approach lanes)", world.path))
+    elif hold is None:
+        hold = sc.lane_hold
+    elif hold and not sc.d_miss < hold < sc.lane_ring:
+        raise FzError(Diagnostic(
+            f"lane hold {hold:g} m must lie between d_miss ({sc.d_miss:g} m) and "
+            f"lane_ring ({sc.lane_ring:g} m)", world.path))
+    out = replace(world, scenario=replace(sc, approach=approach, lane_hold=float(hold)))
+    if see_robots is not None:
+        out = replace(out, lidar=replace(out.lidar, see_robots=bool(see_robots)))
+    now = lanes_warnings(out)
+    stale = {m for m, _, _ in lanes_warnings(world)} - {m for m, _, _ in now}
+    kept = tuple(d for d in world.warnings if d.message not in stale)
+    had = {d.message for d in kept}
+    new = tuple(Diagnostic(m, world.path, severity="warning", hint=h)
+                for m, h, _ in now if m not in had)
+    return replace(out, warnings=kept + new)
 
 
 def _check_lanes(src: Source, world: World) -> tuple:
-    warned = lanes_warning(world)
-    if warned is None:
-        return ()
-    line = src.lines.key("scenario", 0, "lane_ring") or src.lines.key("scenario", 0, "approach")
-    return (replace(src.error(warned[0], line).diagnostics[0], severity="warning",
-                    hint=warned[1]),)
+    out = []
+    for message, hint, key in lanes_warnings(world):
+        line = src.lines.key("scenario", 0, key) or src.lines.key("scenario", 0, "approach")
+        out.append(replace(src.error(message, line).diagnostics[0], severity="warning",
+                           hint=hint))
+    return tuple(out)
 
 
 def _check_places(world: World, src: Source) -> tuple:

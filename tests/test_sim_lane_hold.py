@@ -1,0 +1,217 @@
+"""[scenario] lane_hold and lane_wait: robots wait in their lanes for the team, then go
+in together (fzc/sim/episode.py's `_release` and `_hold_speed`), the keys, and
+`fzc sim --lane-hold`."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from fzc.errors import FzError
+from fzc.sim import Controllers, Options, episode, parse_world, run_episode
+from fzc.sim.cli import sim
+from fzc.sim.world_check import with_approach
+
+from conftest import RULES
+
+TARGET = (250.0, 250.0)
+# six robots in a line, 25 m apart: with nothing to time them they arrive far apart
+STARTS = [[20 + 25 * k, 20 + 10 * (k % 2), 0.785] for k in range(6)]
+
+
+@pytest.fixture(scope="module")
+def ctl():
+    return Controllers.from_dir(RULES)
+
+
+def _world(extra="", starts=STARTS, approach='"lanes"'):
+    return parse_world(
+        "[world]\nsize = [300, 300]\nmax_steps = 1500\n[lidar]\nsee_robots = false\n"
+        f"[scenario]\ntarget = [250, 250]\napproach = {approach}\nstarts = {starts}\n{extra}",
+        "w.toml")
+
+
+def _rho(res):
+    return [np.hypot(r.trajectory[:, 0] - TARGET[0], r.trajectory[:, 1] - TARGET[1])
+            for r in res.robots]
+
+
+def test_the_team_waits_in_its_lanes_and_goes_in_together(ctl):
+    """FLC2 off, so nothing times the robots: in their lanes alone they arrive over
+    a hundred steps; waiting 9 m out for the last, within a thousandth of a step. None
+    comes inside the hold circle before the last is there, and each waits standing."""
+    free = run_episode(_world(), ctl, Options(coordination=False), record=True)
+    assert free.all_arrived and free.arrival_spread > 100.0
+    res = run_episode(_world("lane_hold = 9\n"), ctl, Options(coordination=False),
+                      record=True)
+    assert res.all_arrived and res.arrival_spread < 1e-3
+    rho = _rho(res)
+    # the step the last robot reached the hold circle: the team goes in from there
+    last = max(int(np.argmax(r <= 9.0 + episode.HOLD_TOL)) for r in rho)
+    for r, rob in zip(rho, res.robots):
+        assert r[:last].min() >= 9.0 - 1e-9
+        reached = int(np.argmax(r <= 9.0 + episode.HOLD_TOL))
+        if reached < last - 1:  # an early one waited, standing still
+            assert np.all(rob.speed[reached:last - 1] == 0.0)
+            assert np.allclose(rob.trajectory[reached + 1:last, :2],
+                               rob.trajectory[reached + 1, :2])
+
+
+def test_with_flc2_on_the_hold_closes_what_is_left(ctl):
+    on = run_episode(_world(), ctl, Options(), record=False)
+    held = run_episode(_world("lane_hold = 9\n"), ctl, Options(), record=False)
+    assert on.arrival_spread > 1e-3 and held.arrival_spread < 1e-6
+    assert held.completion_step - on.completion_step < 10  # little time lost
+
+
+def test_lane_wait_bounds_how_long_the_team_waits(ctl):
+    """A robot 170 m behind the rest: waiting without limit, the team arrives with
+    it; with lane_wait = 100 the five go in together 100 steps after the first began
+    to wait, and the straggler comes on alone."""
+    starts = [[150 + 6 * k, 150 + 6 * (k % 2), 0.785] for k in range(5)] + [[20, 20, 0.785]]
+    w_all = _world("lane_hold = 9\nlane_wait = 0\n", starts)
+    res = run_episode(w_all, ctl, Options(coordination=False), record=True)
+    assert res.all_arrived and res.arrival_spread < 1e-3
+    res = run_episode(_world("lane_hold = 9\nlane_wait = 100\n", starts), ctl,
+                      Options(coordination=False), record=True)
+    arr = np.array(res.arrivals)
+    assert res.all_arrived
+    assert np.ptp(arr[:5]) < 1e-3  # the five went together
+    assert arr[5] - arr[:5].max() > 100.0  # the straggler long after
+    first = min(int(np.argmax(r <= 9.0 + episode.HOLD_TOL)) for r in _rho(res)[:5])
+    assert first + 100 <= arr[:5].min() <= first + 100 + 10  # 4 m to go after the wait
+
+
+def test_the_team_waits_again_for_a_new_target(ctl):
+    extra = "lane_hold = 9\n[[scenario.retarget]]\nstep = 60\ntarget = [60, 250]\n"
+    res = run_episode(_world(extra), ctl, Options(coordination=False), record=True)
+    assert res.all_arrived and res.arrival_spread < 1e-3
+    ends = np.array([r.trajectory[-1, :2] for r in res.robots])
+    assert np.allclose(np.hypot(ends[:, 0] - 60, ends[:, 1] - 250), 5.0)
+
+
+def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
+    """Its lane along +x, so its hold point is (9, 0); at most 1.5 m/s, 0.75 m a step."""
+    f = episode._hold_speed.py_func
+
+    def speed(x, y, h, inbound=True, **kw):
+        a = dict(d=0.0, phi=0.0, inbound=inbound, waiting=False, released=False, far=0.0,
+                 hold=9.0, tx=0.0, ty=0.0, d_miss=5.0, v0=1.0, dt=0.5, max_turn=0.1)
+        a.update(kw)
+        return f(1.5, x, y, h, 0.0, **a)
+
+    # in its lane: onto the point, not past it; turning where it stands when it does
+    # not face it (within a step: 1 deg; further: 60 deg)
+    assert speed(9.5, 0.0, math.pi) == pytest.approx(1.0)  # 0.5 m left
+    assert speed(12.0, 0.0, math.pi) == 1.5
+    assert speed(9.5, 0.3, math.pi) == 0.0  # 31 deg off, within a step
+    assert speed(12.0, 2.0, math.pi) == 1.5  # 34 deg off, 3.6 m away
+    assert speed(12.0, 0.0, 0.0) == 0.0  # facing away
+    # off its lane: never into the hold circle
+    assert speed(9.5, 0.0, math.pi, inbound=False) == pytest.approx(1.0)
+    assert speed(9.0, 0.0, math.pi, inbound=False) == 0.0  # on the circle, heading in
+    assert speed(9.0, 0.0, 0.0, inbound=False) == 1.5  # heading out
+    assert speed(3.0, 0.0, 0.0, inbound=False) == 1.5  # inside already (a new target)
+    assert speed(9.0, 0.0, math.pi, waiting=True) == 0.0
+    # once the team goes in: v0 times the distance left over the farthest's
+    go = dict(released=True, waiting=True, far=4.0, d=7.0)
+    assert speed(7.0, 0.0, math.pi, **go) == pytest.approx(0.5)
+    assert f(0.7, 7.0, 0.0, math.pi, 0.0, 7.0, 0.0, True, False, True, 4.0, 9.0, 0.0, 0.0,
+             5.0, 1.0, 0.5, 0.1) == 0.7  # one that was not waiting goes on as it was
+
+
+# ------------------------------------------------------------------ the keys
+
+
+def test_keys_and_defaults():
+    w = _world()
+    assert w.scenario.lane_hold == 0.0 and w.arrays.lane_hold == 0.0
+    w = _world("lane_hold = 9\n")
+    assert (w.scenario.lane_hold, w.scenario.lane_wait) == (9.0, 600)
+    assert (w.arrays.lane_hold, w.arrays.lane_wait) == (9.0, 600)
+    assert _world("lane_hold = 9\nlane_wait = 30\n").arrays.lane_wait == 30
+    assert _world("lane_hold = 0\n").arrays.lane_hold == 0.0  # written out: no hold
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("lane_hold = 3\n", "w.toml:10: error: [scenario] lane_hold: lane_hold (3 m) must lie "
+                        "between d_miss (5 m) and lane_ring (12 m)"),
+    ("lane_hold = 12\n", "w.toml:10: error: [scenario] lane_hold: lane_hold (12 m)"),
+    ("lane_hold = -1\n", "w.toml:10: error: [scenario] lane_hold: must be >= 0"),
+    ("lane_wait = 30\n", "w.toml:10: error: [scenario] lane_wait: 'lane_wait' goes with "
+                         "lane_hold"),
+    ("lane_hold = 9\nlane_wait = 2.5\n", "w.toml:11: error: [scenario] lane_wait: expected "
+                                         "an integer"),
+    ("lane_hold = 9\nlane_wait = 5000\n", "w.toml:11: error: [scenario] lane_wait: must be "
+                                          "<= 1500"),
+])
+def test_bad_keys_are_refused_at_their_line(extra, message):
+    with pytest.raises(FzError) as e:
+        _world(extra)
+    assert message in e.value.render()
+
+
+def test_the_hold_goes_with_lanes_only():
+    with pytest.raises(FzError) as e:
+        _world("lane_hold = 9\n", approach='"point"')
+    assert "w.toml:10: error: [scenario] lane_hold: 'lane_hold' goes with approach" \
+        in e.value.render()
+    w = _world(approach='"point"')
+    with pytest.raises(FzError, match="needs approach lanes"):
+        with_approach(w, hold=9.0)
+    assert with_approach(w, "lanes", 9.0).scenario.lane_hold == 9.0
+    with pytest.raises(FzError, match="must lie between d_miss"):
+        with_approach(w, "lanes", 20.0)
+    held = _world("lane_hold = 9\n")
+    assert with_approach(held, "point").scenario.lane_hold == 0.0  # no lanes, no hold
+    assert with_approach(held, hold=0.0).scenario.lane_hold == 0.0
+
+
+def test_a_hold_with_robots_that_see_each_other_warns():
+    """The hold is meant for robots that do not see each other (docs/tuning.md, "Waiting
+    for the team"): with robots that do, the world warns at the key; replacing either
+    key (`fzc sim --see-robots`, `--lane-hold`) brings the warning or drops it."""
+    text = ("[world]\nsize = [300, 300]\n[scenario]\ntarget = [250, 250]\n"
+            f"approach = \"lanes\"\nstarts = {STARTS}\nlane_hold = 9\n")
+    w = parse_world(text, "w.toml")
+    (d,) = w.warnings
+    assert d.severity == "warning" and d.line == 7
+    assert "lane_hold with robots that see each other" in d.render()
+    assert "see_robots = false" in d.render()
+    assert with_approach(w, see_robots=False).warnings == ()
+    assert with_approach(w, hold=0.0).warnings == ()
+    assert _world("lane_hold = 9\n").warnings == ()  # unseen by each other
+    (d,) = with_approach(_world("lane_hold = 9\n"), see_robots=True).warnings
+    assert "see each other" in d.message
+    assert len(with_approach(w, "lanes", 9.0).warnings) == 1  # not twice
+
+
+def test_sim_lane_hold_flag(tmp_path):
+    p = tmp_path / "team.toml"
+    p.write_text("[world]\nsize = [300, 300]\n[lidar]\nsee_robots = false\n"
+                 f"[scenario]\ntarget = [250, 250]\nstarts = {STARTS}\n")
+    out = tmp_path / "team.json"
+    args = [str(p), "--rules", str(RULES), "--no-coordination", "--json", str(out)]
+
+    def spread(extra):
+        r = CliRunner().invoke(sim, args + extra)
+        assert r.exit_code == 0, r.output
+        arr = [x["arrived_step"] for x in json.loads(out.read_text())["robots"]]
+        return r.output, max(arr) - min(arr)
+
+    text, free = spread(["--approach", "lanes"])
+    assert "waiting" not in text and free > 100.0
+    text, held = spread(["--approach", "lanes", "--lane-hold", "9"])
+    assert "waiting for the team 9 m out" in text and held < 1e-3
+    r = CliRunner().invoke(sim, args + ["--lane-hold", "9"])
+    assert r.exit_code == 1 and "needs approach lanes" in r.output
+    assert "Traceback" not in r.output
+    # robots that see each other warn; unseen again (the flag), they do not
+    p.write_text(p.read_text().replace("see_robots = false", "see_robots = true"))
+    held = args + ["--approach", "lanes", "--lane-hold", "9"]
+    r = CliRunner().invoke(sim, held)
+    assert r.exit_code == 0 and "warning: [scenario] lane_hold with robots" in r.output
+    r = CliRunner().invoke(sim, held + ["--no-see-robots"])
+    assert r.exit_code == 0 and "warning" not in r.output
