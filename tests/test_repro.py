@@ -12,7 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from fzc.repro.cli import repro
-from fzc.repro.evaluate import Plan, n_unseen, unseen_world_text, validation_world_text
+from fzc.repro.evaluate import HOLD, Plan, n_unseen, unseen_world_text, validation_world_text
 from fzc.repro.pipeline import Layout, reproduce
 from fzc.repro.report import table_one, targets
 from fzc.repro.train import (AGGREGATE, FILES, Budget, pick_chain, retarget_expects,
@@ -75,7 +75,8 @@ def test_results_are_sane(tiny_run):
     assert t1["mgapso"]["runs"] == 1 and t1["pso"]["f5"][0] is not None
     groups = {c["group"] for c in saved["eval"]["cases"]}
     assert groups == {"fig8", "teams", "noise", "baseline", "unseen", "baseline_unseen",
-                      "ablation", "teams_blind", "unseen_blind"}
+                      "ablation", "teams_blind", "unseen_blind", "teams_held", "noise_held",
+                      "unseen_held"}
     teams = [c for c in saved["eval"]["cases"] if c["group"] == "teams"]
     assert sorted((c["world"], c["robots"]) for c in teams) == [
         ("test_a", 2), ("test_a", 3), ("test_b", 2), ("test_b", 3)]
@@ -84,11 +85,17 @@ def test_results_are_sane(tiny_run):
         assert c["steps"] <= 250
     # the paper's sensing: the same teams, the robots out of each other's scans
     cases = saved["eval"]["cases"]
-    for seen, blind in (("teams", "teams_blind"), ("unseen", "unseen_blind")):
-        a = sorted((c["world"], c["robots"]) for c in cases if c["group"] == seen)
-        assert a == sorted((c["world"], c["robots"]) for c in cases if c["group"] == blind)
+    for seen, other in (("teams", "teams_blind"), ("unseen", "unseen_blind"),
+                        ("teams", "teams_held"), ("noise", "noise_held"),
+                        ("unseen", "unseen_held")):
+        a = sorted((c["world"], c["robots"], c["noise"]) for c in cases if c["group"] == seen)
+        assert a == sorted((c["world"], c["robots"], c["noise"]) for c in cases
+                           if c["group"] == other)
     for c in cases:
-        assert c["see_robots"] is (not c["group"].endswith("_blind")), c["group"]
+        unseen = c["group"].endswith(("_blind", "_held"))
+        assert c["see_robots"] is (not unseen), c["group"]
+        # ... and waiting for the team in their lanes (evaluate.HOLD m out)
+        assert c["lane_hold"] == (HOLD if c["group"].endswith("_held") else 0.0)
     # the installed files reproduce the tuner's phase-3 objectives
     assert saved["check"]["same"]
     assert {t["target"][:12] for t in saved["targets"]} >= {"rules/traine", "Fig 8: the f"}
@@ -280,6 +287,19 @@ def test_targets_decided_from_the_numbers():
     # f5 more than 10% worse than without interpretability: not met
     res["train"]["chains"][0] = _chain("mgapso", (3.0, 0.45, 430.0, 20))
     assert targets(res)[4]["met"] is False
+
+
+def test_the_held_teams_have_their_own_targets():
+    held = [dict(_case("teams_held", "test_a", 10, 10, 0, 0.0), lane_hold=9.0),
+            dict(_case("teams_held", "test_b", 30, 30, 0, 0.1), lane_hold=9.0),
+            dict(_case("unseen_held", "unseen_1", 10, 9, 0, None), lane_hold=9.0)]
+    res = {"eval": {"cases": [_case("teams", "test_a", 10, 10, 0, 3.0)] + held},
+           "train": {"chains": []}, "meta": {"runs": 1, "cores": 2}}
+    T = targets(res)
+    assert [t["met"] for t in T] == [False, True, False]
+    assert "lane_hold = 9" in T[1]["target"] and "2 of 2 teams" in T[1]["detail"]
+    assert T[2]["target"].startswith("the same unseen-map teams")
+    assert "unseen_1 10 (9/10 arrived)" in T[2]["detail"]
 
 
 def test_cli_refuses_bad_arguments(tmp_path):

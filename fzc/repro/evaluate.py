@@ -17,6 +17,11 @@
   one point within a step (Figs 9-10) says they do not. fzc's worlds default
   to robots that do (paper-gaps.md); docs/tuning.md ("Teammates in the scan")
   measures what that costs.
+- Waiting for the team: the teams of the test maps (with and without noise) and
+  of the unseen maps once more unseen by each other, each along its own lane
+  and waiting 9 m out (`HOLD`) until the team is there (`[scenario] approach =
+  "lanes"`, `lane_hold`; docs/worlds.md, "Waiting for the team"): groups
+  "teams_held", "noise_held", "unseen_held".
 
 Every case is one `run_episode` with records; `summary` turns a result into
 the numbers the report prints (arrivals, spread, completion, collisions,
@@ -46,6 +51,10 @@ class Plan:
     ablation: bool = True  # hand-set / trained controllers in every combination
     validation: Tuple[int, ...] = (10, 20)  # team sizes on the validation maps (choosing rules/trained)
     blind: bool = True  # the test and unseen teams again, robots left out of each other's scans
+    held: bool = True  # ... and again along lanes, waiting for the team (HOLD m out)
+
+
+HOLD = 9.0  # m: lane_hold of the "held" groups (inside the default 12 m lane ring)
 
 
 def summary(res, world=None) -> Dict:
@@ -171,8 +180,9 @@ def n_unseen() -> int:
 
 def _world(path_or_text, name: Optional[str] = None, noise: float = 0.0,
            robots: Optional[int] = None, max_steps: Optional[int] = None,
-           see_robots: bool = True):
+           see_robots: bool = True, hold: float = 0.0):
     from ..sim.world import load_world, parse_world
+    from ..sim.world_check import with_approach
 
     if name is None:
         w = load_world(path_or_text)
@@ -186,6 +196,8 @@ def _world(path_or_text, name: Optional[str] = None, noise: float = 0.0,
         w = replace(w, lidar=replace(w.lidar, see_robots=False))
     if max_steps is not None:
         w = replace(w, max_steps=min(w.max_steps, int(max_steps)))
+    if hold:  # along lanes, waiting for the team
+        w = with_approach(w, "lanes", hold)
     return w
 
 
@@ -214,6 +226,8 @@ class Case:
                 "robots": self.robots, "noise": self.noise, "switch": self.switch,
                 "coordination": self.coordination, "rules": self.rules,
                 "see_robots": self.world_obj is None or self.world_obj.lidar.see_robots,
+                "lane_hold": 0.0 if self.world_obj is None else
+                self.world_obj.scenario.lane_hold,
                 **self.stats}
 
 
@@ -262,6 +276,15 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
             for n in plan.teams:
                 add("noise", wname, _world(p, robots=n, noise=sigma, max_steps=ms),
                     f"{n} robots, sigma {sigma:g} m", ctl, Options(), "trained", sigma)
+    if plan.held:
+        for sigma in (0.0,) + tuple(plan.noise):
+            for wname, p in tests:
+                for n in plan.teams:
+                    w = _world(p, robots=n, noise=sigma, max_steps=ms, see_robots=False,
+                               hold=HOLD)
+                    add("noise_held" if sigma else "teams_held", wname, w,
+                        f"{n} robots" + (f", sigma {sigma:g} m" if sigma else ""), ctl,
+                        Options(), "trained", sigma)
     if plan.baseline:
         base = Controllers.from_dir(baseline_dir)
         for wname, p in tests:
@@ -289,6 +312,11 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
                 add("unseen_blind", name,
                     _world(text, path, robots=n, max_steps=ms, see_robots=False),
                     f"{n} robots, unseen by each other", ctl, Options(), "trained")
+        if plan.held:
+            for n in plan.teams:
+                add("unseen_held", name, _world(text, path, robots=n, max_steps=ms,
+                                                see_robots=False, hold=HOLD),
+                    f"{n} robots", ctl, Options(), "trained")
         if plan.baseline:  # the hand-set rules/ on the same maps, for comparison
             for n in plan.teams:
                 add("baseline_unseen", name, _world(text, path, robots=n, max_steps=ms),

@@ -225,6 +225,10 @@ def draw(layout: Layout, evr: Dict, train: Dict, chosen: Dict, plan: Plan) -> Di
                   for w in ("test_a", "test_b")}
         figs["arrivals_blind"] = str(F / "arrivals_blind.png")
         fg.arrivals({k: v for k, v in groups.items() if v}, figs["arrivals_blind"])
+    th = sel("teams_held")
+    if th:
+        figs["teams_held"] = str(F / "teams_held.png")
+        fg.trajectories(th, figs["teams_held"], cols=min(len(th), 3))
     nz = [c for c in sel("noise") if c.robots == max(plan.teams)]
     if nz:
         figs["noise"] = str(F / "noise.png")
@@ -360,10 +364,11 @@ def notes(results: Dict) -> list:
     if teamlike:
         sp = [c for c in teamlike if c["arrived"] == c["robots"] and c["spread"] is not None
               and c["spread"] <= 1.0]
+        names = ", ".join(f"{c['world']} {c['robots']}" for c in sp)
         N.append(f"**Coordination alone**: collisions aside, {len(sp)} of {len(teamlike)} "
-                 "teams (test and unseen maps) arrive with a spread of at most 1 step ("
-                 + ", ".join(f"{c['world']} {c['robots']}" for c in sp)
-                 + "); FLC2, trained with 4 robots, often brings 10-30 together, but not "
+                 "teams (test and unseen maps) arrive with a spread of at most 1 step"
+                 + (f" ({names})" if names else "")
+                 + "; FLC2, trained with 4 robots, often brings 10-30 together, but not "
                    "reliably.")
     for seen, blind, where in (("teams", "teams_blind", "test maps"),
                                ("unseen", "unseen_blind", "unseen maps")):
@@ -376,6 +381,15 @@ def notes(results: Dict) -> list:
                      + _team_line(b) + ". A teammate in the scan is an obstacle to the "
                      "selector and the avoidance controller, so a team in transit keeps "
                      "turning away from itself; docs/tuning.md (\"Teammates in the scan\").")
+    held = [c for c in cases if c["group"] in ("teams_held", "noise_held", "unseen_held")]
+    if held:
+        N.append(f"**Waiting for the team** (the test maps with and without noise and the "
+                 f"unseen maps, {len(held)} teams unseen by each other, each along its lane "
+                 f"and waiting {held[0].get('lane_hold', 0):g} m out for the rest): "
+                 + _team_line(held) + ". The rendezvous times the last metres where FLC2 "
+                 "alone does not (docs/worlds.md, \"Waiting for the team\"); it does "
+                 "nothing for a robot trapped on the way, and the robots still drive "
+                 "through each other.")
     if tr:
         N.append(f"**Robot contacts** (robot-robot overlaps) are frequent: "
                  f"{sum(c['robot_contacts'] for c in tr)} robot-steps over the six trained "

@@ -162,6 +162,7 @@ def targets(results: Dict) -> List[Dict]:
                                      "test_b arrives, no collisions, arrival spread <= 1 step"))
     T.extend(_blind_target(results, "teams_blind", "the same teams with the robots left out "
                                                    "of each other's lidar scans"))
+    T.extend(_held_target(results, "teams_held", "the same teams"))
     f8 = [c for c in _cases(results, "fig8") if c["switch"] == "fuzzy"]
     if f8:
         T.append({"target": "Fig 8: the fuzzy selector has no collisions on the corners map",
@@ -196,6 +197,7 @@ def targets(results: Dict) -> List[Dict]:
                                   "clutter, other starts and targets)"))
     T.extend(_blind_target(results, "unseen_blind", "the same unseen-map teams with the robots "
                                                     "left out of each other's lidar scans"))
+    T.extend(_held_target(results, "unseen_held", "the same unseen-map teams"))
     tt = results.get("times", {})
     if "total" in tt:
         T.append({"target": "the whole reproduction within 30 minutes on 2 cores",
@@ -231,6 +233,21 @@ def _blind_target(results: Dict, group: str, what: str) -> List[Dict]:
                          f", {sum(c['robot_contacts'] for c in cases)} robot contacts in all")]
 
 
+HELD_MODEL = ("unseen by each other, each along its own lane and waiting in it until the "
+              "team is there (`approach = \"lanes\"`, `lane_hold = {hold:g}`; ours, not the "
+              "paper's: the last metres are timed by the rendezvous, not by FLC2)")
+
+
+def _held_target(results: Dict, group: str, what: str) -> List[Dict]:
+    cases = _cases(results, group)
+    if not cases:
+        return []
+    hold = cases[0].get("lane_hold") or 0.0
+    return [_team_target(cases, f"{what}, {HELD_MODEL.format(hold=hold)}: arrival, no "
+                                "collisions, spread <= 1 step",
+                         f", {sum(c['robot_contacts'] for c in cases)} robot contacts in all")]
+
+
 def _why(c: dict) -> str:
     w = []
     if c["arrived"] != c["robots"]:
@@ -246,6 +263,19 @@ def _rel(path, base) -> str:
     return os.path.relpath(str(path), str(base)).replace(os.sep, "/")
 
 
+def _spread(v) -> str:
+    """A spread to a millionth of a step: a team that crosses together reads 0, not the
+    rounding of its arrival times."""
+    return _g(None if v is None else round(float(v), 6))
+
+
+def _block(L: List[str], intro: str, cases: Sequence[dict], extra: Sequence[str] = ()):
+    """A paragraph and the cases' table under it, into the report's lines L (nothing
+    when there are no cases)."""
+    if cases:
+        L.extend([intro, "", *_case_table(cases, extra), ""])
+
+
 def _case_table(cases: Sequence[dict], extra: Sequence[str] = ()) -> List[str]:
     head = ["map", "case", *extra, "arrived", "spread (steps)", "completion (step)",
             "first arrival", "collisions (robots)", "robot contacts"]
@@ -253,7 +283,7 @@ def _case_table(cases: Sequence[dict], extra: Sequence[str] = ()) -> List[str]:
     for c in cases:
         ex = [str(c.get(e, "")) for e in extra]
         rows.append("| " + " | ".join([
-            c["world"], c["label"], *ex, f"{c['arrived']}/{c['robots']}", _g(c["spread"]),
+            c["world"], c["label"], *ex, f"{c['arrived']}/{c['robots']}", _spread(c["spread"]),
             _g(c["completion"]), _g(c["first"]), f"{c['collisions']} ({c['robots_colliding']})",
             str(c["robot_contacts"])]) + " |")
     return rows
@@ -540,12 +570,8 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
     a("")
     L.extend(_case_table(_cases(results, "teams")))
     a("")
-    base_cases = _cases(results, "baseline")
-    if base_cases:
-        a("The hand-set rules/ (the training's starting point) on the same teams:")
-        a("")
-        L.extend(_case_table(base_cases))
-        a("")
+    _block(L, "The hand-set rules/ (the training's starting point) on the same teams:",
+           _cases(results, "baseline"))
     for k in ("fig9", "fig10", "fig9_distance", "fig10_distance", "arrivals"):
         if k in figures:
             a(f"![{k}]({_rel(figures[k], base)})")
@@ -573,6 +599,28 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
             if k in figures:
                 a(f"![{k}]({_rel(figures[k], base)})")
                 a("")
+    held = _cases(results, "teams_held")
+    if held:
+        hold = held[0].get("lane_hold") or 0.0
+        a("### The same teams, unseen by each other, waiting for the team")
+        a("")
+        a("Robots that do not see each other, as above, but each along its own lane round "
+          "the target (`[scenario] approach = \"lanes\"`) and waiting in it "
+          f"{hold:g} m out until the whole team waits there (`lane_hold = {hold:g}`; at "
+          "most `lane_wait`, 600 steps). Then they go in together, each at v0 times its "
+          "distance left over the farthest one's. This is fzc's, not the paper's: whatever "
+          "the team lost on the way it waits out at the lanes, and the last metres are "
+          "timed by that rendezvous rather than by FLC2 (docs/worlds.md, \"Waiting for "
+          "the team\"; measurements in docs/tuning.md). FLC2 still sets the speeds on the "
+          "way, and with them how long the first robots wait. Robot contacts are still "
+          "counted; they are the overlaps of robots that drive through each other on the "
+          "way in.")
+        a("")
+        L.extend(_case_table(held))
+        a("")
+        if "teams_held" in figures:
+            a(f"![teams_held]({_rel(figures['teams_held'], base)})")
+            a("")
     # ---------------------------------------------------------------- robustness
     nz = _cases(results, "noise")
     if nz:
@@ -585,6 +633,9 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         if "noise" in figures:
             a(f"![noise]({_rel(figures['noise'], base)})")
             a("")
+        _block(L, "The same noisy teams unseen by each other and waiting for the team in "
+                  "their lanes, as in the last section of Figs 9-10:",
+               _cases(results, "noise_held"), extra=("noise",))
     # ---------------------------------------------------------------- unseen
     un = _cases(results, "unseen")
     if un:
@@ -592,19 +643,13 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         a("")
         L.extend(_case_table(un))
         a("")
-        bu = _cases(results, "baseline_unseen")
-        if bu:
-            a("The hand-set rules/ on the same maps:")
-            a("")
-            L.extend(_case_table(bu))
-            a("")
-        ub = _cases(results, "unseen_blind")
-        if ub:
-            a("rules/trained on the same maps, the robots left out of each other's scans "
-              "(`[lidar] see_robots = false`, as in the Figs 9-10 section):")
-            a("")
-            L.extend(_case_table(ub))
-            a("")
+        _block(L, "The hand-set rules/ on the same maps:", _cases(results, "baseline_unseen"))
+        _block(L, "rules/trained on the same maps, the robots left out of each other's scans "
+                  "(`[lidar] see_robots = false`, as in the Figs 9-10 section):",
+               _cases(results, "unseen_blind"))
+        _block(L, "rules/trained on the same maps, unseen by each other and waiting for the "
+                  "team in their lanes (as in the Figs 9-10 section):",
+               _cases(results, "unseen_held"))
         if "unseen" in figures:
             a(f"![unseen]({_rel(figures['unseen'], base)})")
             a("")
