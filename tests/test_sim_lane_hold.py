@@ -8,6 +8,8 @@ import math
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from fzc.errors import FzError
 from fzc.sim import Controllers, Options, episode, parse_world, run_episode
@@ -215,3 +217,21 @@ def test_sim_lane_hold_flag(tmp_path):
     assert r.exit_code == 0 and "warning: [scenario] lane_hold with robots" in r.output
     r = CliRunner().invoke(sim, held + ["--no-see-robots"])
     assert r.exit_code == 0 and "warning" not in r.output
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.lists(st.tuples(st.floats(150, 300), st.floats(100, 250), st.floats(-3.1, 3.1)),
+                min_size=1, max_size=8, unique_by=lambda p: (round(p[0] / 12), round(p[1] / 12))),
+       st.booleans())
+def test_any_team_on_an_open_map_arrives_together(ctl, starts, coord):
+    """Wherever a team starts on an open map (its walls out of the lidar's reach), facing
+    anywhere, FLC2 on or off: every robot arrives, within a thousandth of a step of the
+    others."""
+    w = parse_world(
+        "[world]\nsize = [700, 700]\nmax_steps = 1500\n[lidar]\nsee_robots = false\n"
+        "[scenario]\ntarget = [450, 450]\napproach = \"lanes\"\nlane_hold = 9\n"
+        f"lane_wait = 0\nstarts = {[list(p) for p in starts]}\n")
+    res = run_episode(w, ctl, Options(coordination=coord), record=False)
+    assert res.all_arrived
+    assert res.arrival_spread < 1e-3
