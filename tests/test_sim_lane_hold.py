@@ -68,6 +68,20 @@ def test_with_flc2_on_the_hold_closes_what_is_left(ctl):
     assert held.completion_step - on.completion_step < 10  # little time lost
 
 
+def test_robots_that_see_each_other_still_go_in_together(ctl):
+    """Robots in each other's scans, a 5 x 2 block, FLC2 on: the selector turns them
+    away from the waiting ones. A robot the hold stops while it avoids seeks instead
+    (else avoid and seek turn it back and forth on the hold circle, and the team goes
+    in 73 steps apart when lane_wait runs out)."""
+    block = [[20 + 8 * c, 20 + 8 * r, 0.785] for r in range(2) for c in range(5)]
+    text = ("[world]\nsize = [300, 300]\nmax_steps = 1500\n[scenario]\n"
+            f"target = [250, 250]\napproach = \"lanes\"\nstarts = {block}\n")
+    lanes = run_episode(parse_world(text), ctl, Options(), record=False)
+    assert lanes.all_arrived and lanes.arrival_spread > 50.0
+    held = run_episode(parse_world(text + "lane_hold = 9\n"), ctl, Options(), record=False)
+    assert held.all_arrived and held.arrival_spread < 1e-3
+
+
 def test_lane_wait_bounds_how_long_the_team_waits(ctl):
     """A robot 170 m behind the rest: waiting without limit, the team arrives with
     it; with lane_wait = 100 the five go in together 100 steps after the first began

@@ -26,6 +26,7 @@ One step, all robots seeing the poses of the step's start:
      never into the hold circle, in it onto its hold point, 0 while it waits
      there for the team, and once the team goes in (`_release`) timed so that
      those that waited arrive together (FLC2 reads the speed the stack asked for);
+     a robot the hold stops while it avoids seeks instead;
      a controller's held outputs (`hold: yes`) keep each robot's own last value
      (FLC2's: the team's), from the output's default at the start;
   5. move (robots.step), arrival by interpolation, leave the map.
@@ -192,8 +193,8 @@ def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, far, hold,
     r1 = math.sqrt((x1 - tx) ** 2 + (y1 - ty) ** 2)
     if r1 >= hold or r1 >= r0:
         return s
-    if r0 <= hold:
-        return 0.0  # on the circle, heading in
+    if r0 <= hold + HOLD_TOL:
+        return 0.0  # on the circle (to HOLD_TOL), heading in
     return s * max(0.0, robots.crossing(x, y, x1, y1, tx, ty, hold))
 
 
@@ -394,9 +395,19 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 spd[i] = min(spd[i], coordinator.ALPHA_LO * w.v0)
             asked[i] = spd[i]
             if holds:
-                spd[i] = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
-                                     waiting[i], released, far, w.lane_hold, tx, ty, w.d_miss,
-                                     w.v0, w.dt, w.max_turn)
+                s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
+                                  waiting[i], released, far, w.lane_hold, tx, ty, w.d_miss,
+                                  w.v0, w.dt, w.max_turn)
+                if s_h == 0.0 and not waiting[i] and not released and beh[i] != B_SEEK:
+                    # held (its move into the hold circle, or a turn away from its hold
+                    # point) while it avoids: it seeks instead, or the selector's avoid and
+                    # seek would turn it back and forth where it stands
+                    turn[i] = brg[i]
+                    beh[i] = B_SEEK
+                    s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
+                                      waiting[i], released, far, w.lane_hold, tx, ty,
+                                      w.d_miss, w.v0, w.dt, w.max_turn)
+                spd[i] = s_h
         # 5. move and arrive
         any_left = False
         for i in range(n):
