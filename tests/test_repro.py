@@ -76,7 +76,7 @@ def test_results_are_sane(tiny_run):
     groups = {c["group"] for c in saved["eval"]["cases"]}
     assert groups == {"fig8", "teams", "noise", "baseline", "unseen", "baseline_unseen",
                       "ablation", "teams_blind", "unseen_blind", "teams_held", "noise_held",
-                      "unseen_held"}
+                      "unseen_held", "teams_held_seen", "unseen_held_seen"}
     teams = [c for c in saved["eval"]["cases"] if c["group"] == "teams"]
     assert sorted((c["world"], c["robots"]) for c in teams) == [
         ("test_a", 2), ("test_a", 3), ("test_b", 2), ("test_b", 3)]
@@ -87,7 +87,8 @@ def test_results_are_sane(tiny_run):
     cases = saved["eval"]["cases"]
     for seen, other in (("teams", "teams_blind"), ("unseen", "unseen_blind"),
                         ("teams", "teams_held"), ("noise", "noise_held"),
-                        ("unseen", "unseen_held")):
+                        ("unseen", "unseen_held"), ("teams", "teams_held_seen"),
+                        ("unseen", "unseen_held_seen")):
         a = sorted((c["world"], c["robots"], c["noise"]) for c in cases if c["group"] == seen)
         assert a == sorted((c["world"], c["robots"], c["noise"]) for c in cases
                            if c["group"] == other)
@@ -95,7 +96,7 @@ def test_results_are_sane(tiny_run):
         unseen = c["group"].endswith(("_blind", "_held"))
         assert c["see_robots"] is (not unseen), c["group"]
         # ... and waiting for the team in their lanes (evaluate.HOLD m out)
-        assert c["lane_hold"] == (HOLD if c["group"].endswith("_held") else 0.0)
+        assert c["lane_hold"] == (HOLD if "_held" in c["group"] else 0.0)
     # the installed files reproduce the tuner's phase-3 objectives
     assert saved["check"]["same"]
     assert {t["target"][:12] for t in saved["targets"]} >= {"rules/traine", "Fig 8: the f"}
@@ -295,9 +296,15 @@ def test_the_held_teams_have_their_own_targets():
             dict(_case("unseen_held", "unseen_1", 10, 9, 0, None), lane_hold=9.0)]
     res = {"eval": {"cases": [_case("teams", "test_a", 10, 10, 0, 3.0)] + held},
            "train": {"chains": []}, "meta": {"runs": 1, "cores": 2}}
+    res["eval"]["cases"].append(dict(_case("teams_held_seen", "test_a", 10, 10, 0, 2.0),
+                                     lane_hold=9.0, see_robots=True))
     T = targets(res)
-    assert [t["met"] for t in T] == [False, True, False]
+    assert [t["met"] for t in T] == [False, True, False, False]
     assert "lane_hold = 9" in T[1]["target"] and "2 of 2 teams" in T[1]["detail"]
+    assert "unseen by each other" in T[1]["target"]
+    assert "seeing each other (fzc's default)" in T[2]["target"]
+    assert "test_a 10 (spread 2.0)" in T[2]["detail"]
+    T = T[:2] + T[3:]
     assert T[2]["target"].startswith("the same unseen-map teams")
     assert "unseen_1 10 (9/10 arrived)" in T[2]["detail"]
 

@@ -21,7 +21,9 @@
   of the unseen maps once more unseen by each other, each along its own lane
   and waiting 9 m out (`HOLD`) until the team is there (`[scenario] approach =
   "lanes"`, `lane_hold`; docs/worlds.md, "Waiting for the team"): groups
-  "teams_held", "noise_held", "unseen_held".
+  "teams_held", "noise_held", "unseen_held"; and the same without noise with
+  the robots seeing each other (fzc's default): "teams_held_seen",
+  "unseen_held_seen".
 
 Every case is one `run_episode` with records; `summary` turns a result into
 the numbers the report prints (arrivals, spread, completion, collisions,
@@ -51,7 +53,7 @@ class Plan:
     ablation: bool = True  # hand-set / trained controllers in every combination
     validation: Tuple[int, ...] = (10, 20)  # team sizes on the validation maps (choosing rules/trained)
     blind: bool = True  # the test and unseen teams again, robots left out of each other's scans
-    held: bool = True  # ... and again along lanes, waiting for the team (HOLD m out)
+    held: bool = True  # ... and along lanes, waiting for the team (HOLD m out), both ways
 
 
 HOLD = 9.0  # m: lane_hold of the "held" groups (inside the default 12 m lane ring)
@@ -277,14 +279,15 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
                 add("noise", wname, _world(p, robots=n, noise=sigma, max_steps=ms),
                     f"{n} robots, sigma {sigma:g} m", ctl, Options(), "trained", sigma)
     if plan.held:
-        for sigma in (0.0,) + tuple(plan.noise):
-            for wname, p in tests:
-                for n in plan.teams:
-                    w = _world(p, robots=n, noise=sigma, max_steps=ms, see_robots=False,
-                               hold=HOLD)
-                    add("noise_held" if sigma else "teams_held", wname, w,
-                        f"{n} robots" + (f", sigma {sigma:g} m" if sigma else ""), ctl,
-                        Options(), "trained", sigma)
+        for see, sigmas in ((False, (0.0,) + tuple(plan.noise)), (True, (0.0,))):
+            for sigma in sigmas:
+                for wname, p in tests:
+                    for n in plan.teams:
+                        w = _world(p, robots=n, noise=sigma, max_steps=ms, see_robots=see,
+                                   hold=HOLD)
+                        add(("noise_held" if sigma else "teams_held") + ("_seen" if see else ""),
+                            wname, w, f"{n} robots" + (f", sigma {sigma:g} m" if sigma else ""),
+                            ctl, Options(), "trained", sigma)
     if plan.baseline:
         base = Controllers.from_dir(baseline_dir)
         for wname, p in tests:
@@ -313,10 +316,11 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
                     _world(text, path, robots=n, max_steps=ms, see_robots=False),
                     f"{n} robots, unseen by each other", ctl, Options(), "trained")
         if plan.held:
-            for n in plan.teams:
-                add("unseen_held", name, _world(text, path, robots=n, max_steps=ms,
-                                                see_robots=False, hold=HOLD),
-                    f"{n} robots", ctl, Options(), "trained")
+            for see in (False, True):
+                for n in plan.teams:
+                    add("unseen_held" + ("_seen" if see else ""), name,
+                        _world(text, path, robots=n, max_steps=ms, see_robots=see, hold=HOLD),
+                        f"{n} robots", ctl, Options(), "trained")
         if plan.baseline:  # the hand-set rules/ on the same maps, for comparison
             for n in plan.teams:
                 add("baseline_unseen", name, _world(text, path, robots=n, max_steps=ms),

@@ -382,6 +382,7 @@ def notes(results: Dict) -> list:
                      "selector and the avoidance controller, so a team in transit keeps "
                      "turning away from itself; docs/tuning.md (\"Teammates in the scan\").")
     held = [c for c in cases if c["group"] in ("teams_held", "noise_held", "unseen_held")]
+    held_seen = [c for c in cases if c["group"] in ("teams_held_seen", "unseen_held_seen")]
     if held:
         N.append(f"**Waiting for the team** (the test maps with and without noise and the "
                  f"unseen maps, {len(held)} teams unseen by each other, each along its lane "
@@ -390,6 +391,12 @@ def notes(results: Dict) -> list:
                  "alone does not (docs/worlds.md, \"Waiting for the team\"); it does "
                  "nothing for a robot trapped on the way, and the robots still drive "
                  "through each other.")
+    if held_seen:
+        N.append(f"**Waiting for the team, seeing each other** (the test and unseen maps, "
+                 f"{len(held_seen)} teams): " + _team_line(held_seen) + ". Seeing each other "
+                 "the robots keep apart (few contacts), but a robot that steers round the "
+                 "waiting ones may not reach its own hold point, and then the team waits "
+                 "`lane_wait` steps.")
     if tr:
         N.append(f"**Robot contacts** (robot-robot overlaps) are frequent: "
                  f"{sum(c['robot_contacts'] for c in tr)} robot-steps over the six trained "

@@ -163,6 +163,7 @@ def targets(results: Dict) -> List[Dict]:
     T.extend(_blind_target(results, "teams_blind", "the same teams with the robots left out "
                                                    "of each other's lidar scans"))
     T.extend(_held_target(results, "teams_held", "the same teams"))
+    T.extend(_held_target(results, "teams_held_seen", "the same teams"))
     f8 = [c for c in _cases(results, "fig8") if c["switch"] == "fuzzy"]
     if f8:
         T.append({"target": "Fig 8: the fuzzy selector has no collisions on the corners map",
@@ -198,6 +199,7 @@ def targets(results: Dict) -> List[Dict]:
     T.extend(_blind_target(results, "unseen_blind", "the same unseen-map teams with the robots "
                                                     "left out of each other's lidar scans"))
     T.extend(_held_target(results, "unseen_held", "the same unseen-map teams"))
+    T.extend(_held_target(results, "unseen_held_seen", "the same unseen-map teams"))
     tt = results.get("times", {})
     if "total" in tt:
         T.append({"target": "the whole reproduction within 30 minutes on 2 cores",
@@ -233,18 +235,22 @@ def _blind_target(results: Dict, group: str, what: str) -> List[Dict]:
                          f", {sum(c['robot_contacts'] for c in cases)} robot contacts in all")]
 
 
-HELD_MODEL = ("unseen by each other, each along its own lane and waiting in it until the "
-              "team is there (`approach = \"lanes\"`, `lane_hold = {hold:g}`; ours, not the "
-              "paper's: the last metres are timed by the rendezvous, not by FLC2)")
+HELD_MODEL = ("{sensing}, each along its own lane and waiting in it until the team is there "
+              "(`approach = \"lanes\"`, `lane_hold = {hold:g}`; ours, not the paper's: the "
+              "last metres are timed by the rendezvous, not by FLC2)")
 
 
 def _held_target(results: Dict, group: str, what: str) -> List[Dict]:
+    """The team target of a group that waits for the team (`lane_hold`), with either
+    sensing model."""
     cases = _cases(results, group)
     if not cases:
         return []
     hold = cases[0].get("lane_hold") or 0.0
-    return [_team_target(cases, f"{what}, {HELD_MODEL.format(hold=hold)}: arrival, no "
-                                "collisions, spread <= 1 step",
+    sensing = ("seeing each other (fzc's default)" if cases[0].get("see_robots")
+               else "unseen by each other")
+    model = HELD_MODEL.format(sensing=sensing, hold=hold)
+    return [_team_target(cases, f"{what}, {model}: arrival, no collisions, spread <= 1 step",
                          f", {sum(c['robot_contacts'] for c in cases)} robot contacts in all")]
 
 
@@ -618,6 +624,12 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         a("")
         L.extend(_case_table(held))
         a("")
+        _block(L, "The same teams waiting for the team in their lanes, the robots seeing "
+                  "each other (fzc's default sensing). A robot's selector then turns it away "
+                  "from the teammates waiting beside its way in; one the hold stops while "
+                  "it avoids seeks instead (docs/worlds.md). The world warns: robots may not "
+                  "reach their hold points, and a team not all there waits `lane_wait` "
+                  "steps.", _cases(results, "teams_held_seen"))
         if "teams_held" in figures:
             a(f"![teams_held]({_rel(figures['teams_held'], base)})")
             a("")
@@ -650,6 +662,9 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         _block(L, "rules/trained on the same maps, unseen by each other and waiting for the "
                   "team in their lanes (as in the Figs 9-10 section):",
                _cases(results, "unseen_held"))
+        _block(L, "rules/trained on the same maps, seeing each other and waiting for the team "
+                  "in their lanes:",
+               _cases(results, "unseen_held_seen"))
         if "unseen" in figures:
             a(f"![unseen]({_rel(figures['unseen'], base)})")
             a("")
