@@ -333,6 +333,26 @@ def test_a_world_warning_is_printed_unless_quiet(tmp_path):
     assert code == 0 and "warning" not in out
 
 
+def test_training_flc2_where_the_team_waits_warns_that_f5_says_nothing(tmp_path):
+    """A coordinate-phase world with lane_hold brings every team in together whatever
+    FLC2 does: the run says so (f5 is 0, f6 alone chooses) and goes on; the other
+    phases, which do not score the spread, say nothing of it."""
+    w = tmp_path / "held.toml"
+    w.write_text((WORLDS / "phase3.toml").read_text(encoding="utf-8").replace(
+        "d_miss = 5\n", "d_miss = 5\napproach = \"lanes\"\nlane_hold = 9\n"))
+    argv = args("coordinate", tmp_path / "out.fz", iters=1)
+    argv[argv.index("--world") + 1] = str(w)
+    code, out = run(argv)
+    assert code == 0, out
+    assert f"{w}: warning: the world waits for the team" in out
+    assert "f5 (the spread) is 0" in out
+    argv = args("select", tmp_path / "sel.fz", iters=1)
+    argv[argv.index("--world") + 1] = str(w)
+    code, out = run(argv)
+    assert code == 0, out
+    assert "waits for the team" not in out
+
+
 def test_episode_options_train_with_robots_giving_way(tmp_path):
     """--give-way / --escape-after reach the training episodes: the start's objectives
     change, the header and the resume command carry them, and a checkpoint of a run

@@ -57,6 +57,21 @@ def default_checkpoint(out: str) -> str:
     return str(p.with_name(stem + ".checkpoint.json"))
 
 
+def _phase_warnings(phase: str, worlds) -> list:
+    """What a training world makes of the phase: one that waits for the team
+    ([scenario] lane_hold) leaves FLC2's phase nothing to learn from f5."""
+    out = []
+    if phase == "coordinate":
+        for w in worlds:
+            if w.scenario.approach == "lanes" and w.scenario.lane_hold:
+                out.append(Diagnostic(
+                    "the world waits for the team ([scenario] lane_hold): a team that all "
+                    "arrives crosses the circle together whatever FLC2 does, so f5 (the "
+                    "spread) is 0 and the phase chooses by f6 (the arrival time) alone",
+                    w.path, severity="warning"))
+    return out
+
+
 def _same_file(a: str, b: str) -> bool:
     try:
         return Path(a).resolve() == Path(b).resolve()
@@ -179,7 +194,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
                                   {"give_way": give_way, "escape_after": escape_after})
     problem = spec.build()
     if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box
-        echo_diags([d for w in problem.worlds for d in w.warnings])
+        echo_diags([d for w in problem.worlds for d in w.warnings]
+                   + _phase_warnings(ph.name, problem.worlds))
     if scheduler is not None:
         from .dist import DaskEvaluator
 
