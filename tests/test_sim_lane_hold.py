@@ -82,22 +82,57 @@ def test_robots_that_see_each_other_still_go_in_together(ctl):
     assert held.all_arrived and held.arrival_spread < 1e-3
 
 
-def test_lane_wait_bounds_how_long_the_team_waits(ctl):
-    """A robot 170 m behind the rest: waiting without limit, the team arrives with
-    it; with lane_wait = 100 the five go in together 100 steps after the first began
-    to wait, and the straggler comes on alone."""
-    starts = [[150 + 6 * k, 150 + 6 * (k % 2), 0.785] for k in range(5)] + [[20, 20, 0.785]]
-    w_all = _world("lane_hold = 9\nlane_wait = 0\n", starts)
-    res = run_episode(w_all, ctl, Options(coordination=False), record=True)
-    assert res.all_arrived and res.arrival_spread < 1e-3
-    res = run_episode(_world("lane_hold = 9\nlane_wait = 100\n", starts), ctl,
-                      Options(coordination=False), record=True)
-    arr = np.array(res.arrivals)
-    assert res.all_arrived
-    assert np.ptp(arr[:5]) < 1e-3  # the five went together
-    assert arr[5] - arr[:5].max() > 100.0  # the straggler long after
-    first = min(int(np.argmax(r <= 9.0 + episode.HOLD_TOL)) for r in _rho(res)[:5])
-    assert first + 100 <= arr[:5].min() <= first + 100 + 10  # 4 m to go after the wait
+def test_lane_wait_does_not_give_up_on_a_late_robot(ctl):
+    """Five robots near the target and one 170 m behind them: it keeps coming nearer,
+    so the team waits for it however short lane_wait is, and all go in together."""
+    five = [[150 + 6 * k, 150 + 6 * (k % 2), 0.785] for k in range(5)]
+    late = run_episode(_world("lane_hold = 9\nlane_wait = 30\n", five + [[20, 20, 0.785]]),
+                       ctl, Options(coordination=False), record=True)
+    assert late.all_arrived and late.arrival_spread < 1e-3
+    first = min(int(np.argmax(r <= 9.0 + episode.HOLD_TOL)) for r in _rho(late)[:5])
+    assert late.arrivals[0] > first + 100  # they waited far longer than 30 steps
+
+
+def _release_run(D_of, steps, wait, waiting_from=0):
+    """episode._release over `steps` steps for robot 0 waiting on its hold point (from
+    step waiting_from) and robot 1 on its way at distance D_of(t); the step the team
+    goes in, or None."""
+    f = episode._release.py_func
+    X, Y = np.array([9.0, 100.0]), np.array([0.0, 0.0])
+    phi = np.zeros(2)
+    inb = np.array([True, False])
+    active = np.ones(2, bool)
+    waiting = np.zeros(2, bool)
+    best = np.full(2, np.inf)
+    released, first, gain = False, -1, -1
+    for t in range(steps):
+        X[0] = 9.0 if t >= waiting_from else 20.0
+        D = np.array([np.hypot(X[0], Y[0]), D_of(t)])
+        released, first, gain, far = f(t, X, Y, np.zeros(2), D, phi, inb, active, waiting,
+                                       released, first, gain, best, 0.0, 0.0, 9.0, wait, 5.0)
+        if released:
+            return t
+    return None
+
+
+def test_lane_wait_counts_from_the_last_gain_of_a_robot_on_its_way():
+    def coming(t):  # 1 m nearer every two steps
+        return 300.0 - 0.5 * t
+
+    def stuck(t):  # in, then round a loop 140-160 m out
+        return 300.0 - 4.0 * t if t <= 40 else 150.0 + 10.0 * math.sin(t / 20.0)
+
+    assert _release_run(coming, 500, wait=30) is None  # it keeps coming: no release
+    t = _release_run(stuck, 500, wait=30)
+    # its last gain, 1 m nearer than ever: on its way down to the loop's 140 m
+    best, last = np.inf, -1
+    for s in range(500):
+        if stuck(s) < best - episode.HOLD_GAIN:
+            best, last = stuck(s), s
+    assert t == last + 30
+    assert _release_run(stuck, 500, wait=0) is None  # no limit
+    # nobody waiting yet: no release, however long the stall
+    assert _release_run(stuck, 500, wait=30, waiting_from=10 ** 6) is None
 
 
 def test_the_team_waits_again_for_a_new_target(ctl):
@@ -145,8 +180,8 @@ def test_keys_and_defaults():
     w = _world()
     assert w.scenario.lane_hold == 0.0 and w.arrays.lane_hold == 0.0
     w = _world("lane_hold = 9\n")
-    assert (w.scenario.lane_hold, w.scenario.lane_wait) == (9.0, 600)
-    assert (w.arrays.lane_hold, w.arrays.lane_wait) == (9.0, 600)
+    assert (w.scenario.lane_hold, w.scenario.lane_wait) == (9.0, 300)
+    assert (w.arrays.lane_hold, w.arrays.lane_wait) == (9.0, 300)
     assert _world("lane_hold = 9\nlane_wait = 30\n").arrays.lane_wait == 30
     assert _world("lane_hold = 0\n").arrays.lane_hold == 0.0  # written out: no hold
 

@@ -115,6 +115,7 @@ def _gives_way(i, X, Y, H, active, dist, angle):
 HOLD_TOL = 0.05  # m: a robot this near its lane's hold point waits there
 FACE_TOL = math.radians(1.0)  # a robot facing its hold point (or, waiting, in) this nearly
 FACE_WIDE = math.radians(60.0)  # ... and further than a step from it, this nearly
+HOLD_GAIN = 1.0  # m: how much nearer than before a robot on its way must come to count
 
 
 @_nb
@@ -124,15 +125,18 @@ def _hold_point(tx, ty, phi, hold):
 
 
 @_nb
-def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, tx, ty, hold,
-             wait, d_miss):
+def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, gain, best,
+             tx, ty, hold, wait, d_miss):
     """lane_hold at step t: mark the robots now waiting (inbound, within HOLD_TOL of
-    their lane's hold point); (whether the team has gone in, the step the first began
-    to wait, the distance the farthest of those that went in has left to the arrival
+    their lane's hold point), and note the last step `gain` at which a robot still on
+    its way came HOLD_GAIN nearer than its nearest so far (`best`, its route's length
+    D). Returns (whether the team has gone in, the step the first began to wait,
+    gain, the distance the farthest of those that went in has left to the arrival
     circle). The team goes in once every active robot waits facing in along its lane
-    (its seek bearing brg within FACE_TOL: it turns where it stands), or `wait` steps
-    (0: no limit) after the first began to wait; then it stays gone and the waiting
-    mark names those that went."""
+    (its seek bearing brg within FACE_TOL: it turns where it stands), or, with some
+    waiting, once no robot on its way has gained for `wait` steps (0: no limit): those
+    still coming may be late, those that stopped gaining are trapped. Then it stays
+    gone, and the waiting mark names those that went."""
     if not released:
         released = True
         for i in range(D.shape[0]):
@@ -142,16 +146,21 @@ def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, t
                     waiting[i] = True
                     if first_wait < 0:
                         first_wait = t
+                if not waiting[i]:
+                    if D[i] < best[i] - HOLD_GAIN:
+                        best[i] = D[i]
+                        gain = t
                 if not waiting[i] or abs(brg[i]) > FACE_TOL:
                     released = False
-        if not released and wait > 0 and first_wait >= 0 and t - first_wait >= wait:
+        if (not released and wait > 0 and first_wait >= 0
+                and t - max(first_wait, gain) >= wait):
             released = True
     far = 0.0
     if released:
         for i in range(D.shape[0]):
             if active[i] and waiting[i]:
                 far = max(far, D[i] - d_miss)
-    return released, first_wait, far
+    return released, first_wait, gain, far
 
 
 @_nb
@@ -263,6 +272,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     waiting = np.zeros(n, np.bool_)  # after the team goes in: those that went together
     released = False
     first_wait = -1  # the step the first robot began to wait
+    gain = -1  # the last step a robot on its way came nearer than its nearest so far
+    hbest = np.full(n, np.inf)  # ... that nearest (its route's length)
     far = 0.0
     # held outputs (hold: yes): each robot's own last values, FLC2's one team's
     hA = _hold_state(auxA, AVOID_HOLD_AUX, n)
@@ -294,6 +305,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             waiting[:] = False
             released = False
             first_wait = -1
+            gain = -1
+            hbest[:] = np.inf
         # 1. sense
         for i in range(n):
             if not active[i]:
@@ -333,9 +346,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                     for j in range(S):
                         scan[t, i, j] = L[i, j]
         if holds:
-            released, first_wait, far = _release(t, X, Y, brg, D, phi, inb, active, waiting,
-                                                 released, first_wait, tx, ty, w.lane_hold,
-                                                 w.lane_wait, w.d_miss)
+            released, first_wait, gain, far = _release(
+                t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, gain, hbest,
+                tx, ty, w.lane_hold, w.lane_wait, w.d_miss)
         # 3. coordination
         if coord:
             m = coordinator.rank(D, active, order)

@@ -103,7 +103,7 @@ class Scenario:
     lane_ring: float = 12.0  # m: the ring the lanes start from
     lane_gap: float = 0.5  # m kept between neighbours on the arrival circle
     lane_hold: float = 0.0  # m: robots wait in their lanes this far out for the team (0: none)
-    lane_wait: int = 600  # steps the team waits, from its first robot waiting (0: no limit)
+    lane_wait: int = 300  # steps the team waits once no robot on its way gains (0: no limit)
 
 
 @dataclass(frozen=True)

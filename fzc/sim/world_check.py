@@ -252,9 +252,9 @@ def lanes_warnings(world: World) -> tuple:
                     "lane_ring"))
     if sc.lane_hold and world.lidar.see_robots:
         out.append(("[scenario] lane_hold with robots that see each other: they steer round "
-                    "the waiting ones and may not reach their hold points, and a team that "
-                    "is not all there waits lane_wait steps (docs/tuning.md, \"Waiting for "
-                    "the team\")", "[lidar] see_robots = false", "lane_hold"))
+                    "the waiting ones and may not reach their hold points, and the team "
+                    "waits for them (docs/tuning.md, \"Waiting for the team\")",
+                    "[lidar] see_robots = false", "lane_hold"))
     return tuple(out)
 
 
