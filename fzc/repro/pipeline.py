@@ -395,8 +395,7 @@ def notes(results: Dict) -> list:
         N.append(f"**Waiting for the team, seeing each other** (the test and unseen maps, "
                  f"{len(held_seen)} teams): " + _team_line(held_seen) + ". Seeing each other "
                  "the robots keep apart (few contacts), but a robot that steers round the "
-                 "waiting ones may not reach its own hold point, and then the team waits "
-                 "`lane_wait` steps.")
+                 "waiting ones may not reach its own hold point, and the team waits for it.")
     if tr:
         N.append(f"**Robot contacts** (robot-robot overlaps) are frequent: "
                  f"{sum(c['robot_contacts'] for c in tr)} robot-steps over the six trained "

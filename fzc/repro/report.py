@@ -612,8 +612,9 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         a("")
         a("Robots that do not see each other, as above, but each along its own lane round "
           "the target (`[scenario] approach = \"lanes\"`) and waiting in it "
-          f"{hold:g} m out until the whole team waits there (`lane_hold = {hold:g}`; at "
-          "most `lane_wait`, 600 steps). Then they go in together, each at v0 times its "
+          f"{hold:g} m out until the whole team waits there (`lane_hold = {hold:g}`; or "
+          "until none of the rest has come nearer for `lane_wait`, 300 steps). Then they "
+          "go in together, each at v0 times its "
           "distance left over the farthest one's. This is fzc's, not the paper's: whatever "
           "the team lost on the way it waits out at the lanes, and the last metres are "
           "timed by that rendezvous rather than by FLC2 (docs/worlds.md, \"Waiting for "
@@ -628,8 +629,8 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
                   "each other (fzc's default sensing). A robot's selector then turns it away "
                   "from the teammates waiting beside its way in; one the hold stops while "
                   "it avoids seeks instead (docs/worlds.md). The world warns: robots may not "
-                  "reach their hold points, and a team not all there waits `lane_wait` "
-                  "steps.", _cases(results, "teams_held_seen"))
+                  "reach their hold points, and the team waits for them.",
+               _cases(results, "teams_held_seen"))
         if "teams_held" in figures:
             a(f"![teams_held]({_rel(figures['teams_held'], base)})")
             a("")
