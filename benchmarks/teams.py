@@ -5,6 +5,8 @@
     python benchmarks/teams.py DIR --only val         # the validation maps alone
     python benchmarks/teams.py DIR --no-see-robots    # robots left out of each other's scans
     python benchmarks/teams.py DIR --no-see-robots --give-way 3   # ... slowing for each other
+    python benchmarks/teams.py DIR --lane-hold 9      # along lanes, waiting for the team
+    python benchmarks/teams.py DIR --only dev --lane-hold 9   # on the 20 development maps
 
 Each folder holds flc1_avoid.fz, flc1_select.fz and flc2.fz. The cases are the 17
 teams docs/tuning.md ("Training for teams") reports: the three validation maps of
@@ -13,7 +15,10 @@ and 30 robots, test_a and test_b with 10, 20 and 30, and worlds/corners.toml's 2
 robots with FLC2 off and on. A team meets issue 7's target ("OK") when every robot
 arrives, none collides with an obstacle and the arrival spread is at most 1 step.
 The report's unseen maps are left out on purpose: they judge, and nothing here
-should be tuned on them. Prints the figures; asserts nothing.
+should be tuned on them. Group "dev" (not in the default set) is twenty more maps of
+the unseen maps' five kinds with other seeds (each seed plus 1000, 2000, 3000,
+4000), 60 teams: the development maps docs/tuning.md ("Waiting for the team")
+reports. Prints the figures; asserts nothing.
 """
 
 from __future__ import annotations
@@ -27,15 +32,23 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 GROUPS = ("val", "test", "corners")
+DEV_OFFSETS = (1000, 2000, 3000, 4000)  # seeds of the development maps: unseen seed + these
 
 
-def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0):
+def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_hold=0.0):
     """(label, world, Options) for each team (see_robots: [lidar] see_robots;
-    give_way: the episode option, m)."""
+    give_way: the episode option, m; lane_hold: along lanes, waiting that far out)."""
     from dataclasses import replace
 
-    return [(label, replace(w, lidar=replace(w.lidar, see_robots=see_robots)),
-             replace(o, give_way=give_way)) for label, w, o in _cases(only, teams)]
+    from fzc.sim.world_check import with_approach
+
+    out = []
+    for label, w, o in _cases(only, teams):
+        w = replace(w, lidar=replace(w.lidar, see_robots=see_robots))
+        if lane_hold:
+            w = with_approach(w, "lanes", lane_hold)
+        out.append((label, w, replace(o, give_way=give_way)))
+    return out
 
 
 def _cases(only, teams):
@@ -54,6 +67,14 @@ def _cases(only, teams):
             for n in teams:
                 out.append((f"{m} {n}", E._world(ROOT / "worlds" / f"{m}.toml", robots=n),
                             Options()))
+    if "dev" in only:
+        for off in DEV_OFFSETS:
+            for u in E._UNSEEN:
+                name = f"{u['name']}+{off}"
+                text = E._map_text(dict(u, seed=u["seed"] + off, name=name), "a development map")
+                for n in teams:
+                    out.append((f"{name} {n}", E._world(text, f"{name}.toml", robots=n),
+                                Options()))
     if "corners" in only:
         for coord in (False, True):
             out.append((f"corners FLC2 {'on' if coord else 'off'}",
@@ -79,16 +100,23 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("folders", nargs="+")
     ap.add_argument("--only", default=",".join(GROUPS),
-                    help="comma-separated groups: " + ", ".join(GROUPS))
+                    help="comma-separated groups: " + ", ".join(GROUPS + ("dev",)))
     ap.add_argument("--no-see-robots", action="store_true",
                     help="[lidar] see_robots = false: the robots are not in each other's scans")
     ap.add_argument("--give-way", type=float, default=0.0, metavar="M",
                     help="Options(give_way=M): slow to 0.5 v0 with a robot within M m ahead")
+    ap.add_argument("--lane-hold", type=float, default=0.0, metavar="M",
+                    help="approach lanes, each robot waiting M m out for the team (lane_hold)")
     args = ap.parse_args(argv)
     only = tuple(g for g in args.only.split(",") if g)
-    team_cases = cases(only, see_robots=not args.no_see_robots, give_way=args.give_way)
     from fzc.errors import FzError
 
+    try:
+        team_cases = cases(only, see_robots=not args.no_see_robots, give_way=args.give_way,
+                           lane_hold=args.lane_hold)
+    except FzError as e:
+        print(e, file=sys.stderr)
+        return 1
     for folder in args.folders:
         t0 = time.perf_counter()
         try:
