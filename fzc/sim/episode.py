@@ -411,10 +411,11 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
                                   waiting[i], released, far, w.lane_hold, tx, ty, w.d_miss,
                                   w.v0, w.dt, w.max_turn)
-                if s_h == 0.0 and not waiting[i] and not released and beh[i] != B_SEEK:
-                    # held (its move into the hold circle, or a turn away from its hold
-                    # point) while it avoids: it seeks instead, or the selector's avoid and
-                    # seek would turn it back and forth where it stands
+                if s_h == 0.0 and not released and beh[i] != B_SEEK:
+                    # held (waiting, its move into the hold circle, or a turn away from
+                    # its hold point) while it avoids: it seeks instead, or the selector's
+                    # avoid and seek would turn it back and forth where it stands (and a
+                    # waiting robot turns to face in along its lane)
                     turn[i] = brg[i]
                     beh[i] = B_SEEK
                     s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
