@@ -27,6 +27,20 @@ def args(phase, out, *more, pop=4, iters=2, seed=1):
             str(iters), "--seed", str(seed), "--out", str(out), *more]
 
 
+def edited_world(tmp_path, name, source, old, new):
+    """A copy of worlds/SOURCE with OLD replaced by NEW, as tmp_path/NAME."""
+    w = tmp_path / name
+    w.write_text((WORLDS / source).read_text(encoding="utf-8").replace(old, new))
+    return w
+
+
+def args_on(world, phase, out, *more, **kw):
+    """args() with --world WORLD instead of the phase's own."""
+    argv = args(phase, out, *more, **kw)
+    argv[argv.index("--world") + 1] = str(world)
+    return argv
+
+
 def run(argv):
     r = CliRunner().invoke(main, argv, catch_exceptions=False)
     out = r.output + (r.stderr if r.stderr_bytes is not None else "")
@@ -321,11 +335,8 @@ def test_out_into_a_new_folder_makes_it(tmp_path):
 def test_a_world_warning_is_printed_unless_quiet(tmp_path):
     """As fzc sim: a coarse step (dt 1 s: 1.5 m a step for a 1 m robot) is said, at its
     line, and the run goes on."""
-    w = tmp_path / "coarse.toml"
-    w.write_text((WORLDS / "phase1.toml").read_text(encoding="utf-8").replace(
-        "dt = 0.5", "dt = 1"))
-    argv = args("avoid", tmp_path / "out.fz", iters=1)
-    argv[argv.index("--world") + 1] = str(w)
+    w = edited_world(tmp_path, "coarse.toml", "phase1.toml", "dt = 0.5", "dt = 1")
+    argv = args_on(w, "avoid", tmp_path / "out.fz", iters=1)
     code, out = run(argv)
     assert code == 0, out
     assert f"{w}:" in out and "warning: [world] dt: one step at the top speed" in out
@@ -337,18 +348,13 @@ def test_training_flc2_where_the_team_waits_warns_that_f5_says_nothing(tmp_path)
     """A coordinate-phase world with lane_hold brings every team in together whatever
     FLC2 does: the run says so (f5 is 0, f6 alone chooses) and goes on; the other
     phases, which do not score the spread, say nothing of it."""
-    w = tmp_path / "held.toml"
-    w.write_text((WORLDS / "phase3.toml").read_text(encoding="utf-8").replace(
-        "d_miss = 5\n", "d_miss = 5\napproach = \"lanes\"\nlane_hold = 9\n"))
-    argv = args("coordinate", tmp_path / "out.fz", iters=1)
-    argv[argv.index("--world") + 1] = str(w)
-    code, out = run(argv)
+    w = edited_world(tmp_path, "held.toml", "phase3.toml", "d_miss = 5\n",
+                     "d_miss = 5\napproach = \"lanes\"\nlane_hold = 9\n")
+    code, out = run(args_on(w, "coordinate", tmp_path / "out.fz", iters=1))
     assert code == 0, out
     assert f"{w}: warning: the world waits for the team" in out
     assert "f5 (the spread) is 0" in out
-    argv = args("select", tmp_path / "sel.fz", iters=1)
-    argv[argv.index("--world") + 1] = str(w)
-    code, out = run(argv)
+    code, out = run(args_on(w, "select", tmp_path / "sel.fz", iters=1))
     assert code == 0, out
     assert "waits for the team" not in out
 
