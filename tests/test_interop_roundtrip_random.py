@@ -6,7 +6,10 @@ same outputs (the reference evaluator, on inputs inside, outside and at the
 edges of the ranges). `gauss(c, w)` is written as fuzzylite's
 Gaussian(c, w / sqrt 2), exact but for rounding in the last bits, so those
 systems are compared with a tolerance and keep away from maxima-based
-defuzzifiers, where a rounding can move a tie. Systems with hamacher_sum are
+defuzzifiers, where a rounding can move a tie, and from the drastic operators,
+which switch at a membership of exactly 1: probor(b, 1) = b + 1 - b is 1 or an
+ulp off it as b's last bit (a Gaussian's rounded width) falls, and drastic_product
+of a and that is then a or 0. Systems with hamacher_sum are
 left out: its formula (a + b - 2ab) / (1 - ab) cancels catastrophically as
 ab nears 1 (hamacher_sum(1 - 2e-16, 1) comes out 2), so the rounding of a
 Gaussian's width or of `not` pushed inward (De Morgan) can move it anywhere.
@@ -29,6 +32,7 @@ from fzc.interop.exports import plan
 from fz_random import systems
 
 TIES = ("mean_of_maximum", "smallest_of_maximum", "largest_of_maximum", "bisector")
+SWITCH_AT_ONE = ("drastic_product", "drastic_sum")  # discontinuous where a membership is 1
 
 
 def inputs(system, n=64):
@@ -46,7 +50,8 @@ def inputs(system, n=64):
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(text=systems())
 def test_export_then_import_keeps_the_outputs(fmt, text):
-    if ("gauss(" in text and any(t in text for t in TIES)) or "hamacher_sum" in text:
+    if ("gauss(" in text and any(t in text for t in TIES + SWITCH_AT_ONE)
+            or "hamacher_sum" in text):
         return
     mod = fzc.load_text(text)
     try:
