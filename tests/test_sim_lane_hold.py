@@ -82,6 +82,38 @@ def test_robots_that_see_each_other_still_go_in_together(ctl):
     assert held.all_arrived and held.arrival_spread < 1e-3
 
 
+def test_a_waiting_robot_is_out_of_the_others_scans(ctl):
+    """Robots that see each other: while one waits on its hold point, it is left out of
+    the scan of another coming in behind it (the recorded scan is the one with it
+    hidden, and differs from the one with it seen), and still counts for contacts."""
+    from fzc.sim import lidar
+
+    w = parse_world("[world]\nsize = [300, 300]\nmax_steps = 1500\n[scenario]\n"
+                    "target = [250, 250]\napproach = \"lanes\"\nlane_hold = 9\n"
+                    "starts = [[200, 200, 0.785], [60, 60, 0.785]]\n")
+    res = run_episode(w, ctl, Options(coordination=False), record=True)
+    a, b = res.robots
+    assert res.all_arrived and res.arrival_spread < 1e-3
+    rho_a, rho_b = _rho(res)
+    waits = np.flatnonzero(a.speed == 0.0)
+    checked = 0
+    for t in waits[::10]:
+        if t >= b.steps or rho_b[t] > 60.0:
+            continue
+        X = np.array([b.trajectory[t, 0], a.trajectory[t, 0]])
+        Y = np.array([b.trajectory[t, 1], a.trajectory[t, 1]])
+        L = {}
+        for hide in (False, True):
+            L[hide] = np.empty(w.lidar.sectors)
+            lidar.sense(w.arrays, t, X[0], Y[0], b.trajectory[t, 2], 0, X, Y,
+                        np.ones(2, bool), np.empty((w.lidar.sectors + 1, 2)), L[hide],
+                        np.array([False, hide]))
+        if not np.allclose(L[False], L[True]):  # the waiting robot is in view
+            assert np.allclose(b.lidar[t], L[True])
+            checked += 1
+    assert checked > 0
+
+
 def test_lane_wait_does_not_give_up_on_a_late_robot(ctl):
     """Five robots near the target and one 170 m behind them: it keeps coming nearer,
     so the team waits for it however short lane_wait is, and all go in together."""
@@ -220,23 +252,19 @@ def test_the_hold_goes_with_lanes_only():
     assert with_approach(held, hold=0.0).scenario.lane_hold == 0.0
 
 
-def test_a_hold_with_robots_that_see_each_other_warns():
-    """The hold is meant for robots that do not see each other (docs/tuning.md, "Waiting
-    for the team"): with robots that do, the world warns at the key; replacing either
-    key (`fzc sim --see-robots`, `--lane-hold`) brings the warning or drops it."""
+def test_replaced_keys_keep_only_the_lane_warnings_that_still_hold():
+    """A tight ring warns at its line; replacing the approach (`fzc sim --approach`)
+    drops the warning with the lanes, and keeping them does not add it twice. A hold
+    with robots that see each other does not warn: it is fzc's default sensing, and
+    the hold works with it (docs/tuning.md, "Waiting for the team")."""
     text = ("[world]\nsize = [300, 300]\n[scenario]\ntarget = [250, 250]\n"
-            f"approach = \"lanes\"\nstarts = {STARTS}\nlane_hold = 9\n")
+            f"approach = \"lanes\"\nlane_ring = 8\nstarts = {STARTS}\nlane_hold = 7\n")
     w = parse_world(text, "w.toml")
     (d,) = w.warnings
-    assert d.severity == "warning" and d.line == 7
-    assert "lane_hold with robots that see each other" in d.render()
-    assert "see_robots = false" in d.render()
-    assert with_approach(w, see_robots=False).warnings == ()
-    assert with_approach(w, hold=0.0).warnings == ()
-    assert _world("lane_hold = 9\n").warnings == ()  # unseen by each other
-    (d,) = with_approach(_world("lane_hold = 9\n"), see_robots=True).warnings
-    assert "see each other" in d.message
-    assert len(with_approach(w, "lanes", 9.0).warnings) == 1  # not twice
+    assert d.line == 6 and "lane_ring 8 m is less than" in d.message
+    assert with_approach(w, "point").warnings == ()
+    assert len(with_approach(w, "lanes", 7.0).warnings) == 1
+    assert len(with_approach(w, see_robots=False).warnings) == 1
 
 
 def test_sim_lane_hold_flag(tmp_path):
@@ -259,12 +287,12 @@ def test_sim_lane_hold_flag(tmp_path):
     r = CliRunner().invoke(sim, args + ["--lane-hold", "9"])
     assert r.exit_code == 1 and "needs approach lanes" in r.output
     assert "Traceback" not in r.output
-    # robots that see each other warn; unseen again (the flag), they do not
-    p.write_text(p.read_text().replace("see_robots = false", "see_robots = true"))
-    held = args + ["--approach", "lanes", "--lane-hold", "9"]
-    r = CliRunner().invoke(sim, held)
-    assert r.exit_code == 0 and "warning: [scenario] lane_hold with robots" in r.output
-    r = CliRunner().invoke(sim, held + ["--no-see-robots"])
+    # a tight ring's warning goes with the lanes: replaced by the point approach
+    p.write_text(p.read_text().replace("[scenario]\n", "[scenario]\napproach = \"lanes\"\n"
+                                                       "lane_ring = 8\n"))
+    r = CliRunner().invoke(sim, args)
+    assert r.exit_code == 0 and "warning: [scenario] lane_ring 8 m" in r.output
+    r = CliRunner().invoke(sim, args + ["--approach", "point"])
     assert r.exit_code == 0 and "warning" not in r.output
 
 

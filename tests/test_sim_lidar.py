@@ -31,12 +31,13 @@ def make(segs=(), circs=(), solid=False, model=0, rays=16, radius=0.5, see_robot
                   model=model, rays=rays, see_robots=see_robots, d_miss=5.0, max_steps=1)
 
 
-def scan(w, px, py, h, others=()):
+def scan(w, px, py, h, others=(), hidden=None):
     X = np.array([px] + [o[0] for o in others], dtype=float)
     Y = np.array([py] + [o[1] for o in others], dtype=float)
     act = np.ones(len(X), dtype=np.bool_)
     L = np.empty(S)
-    clear, near = lidar.sense(w, 0, px, py, h, 0, X, Y, act, np.empty((S + 1, 2)), L)
+    clear, near = lidar.sense(w, 0, px, py, h, 0, X, Y, act, np.empty((S + 1, 2)), L,
+                              None if hidden is None else np.asarray(hidden, np.bool_))
     return L, clear, near
 
 
@@ -164,6 +165,21 @@ def test_robots_left_out_of_the_scan_still_count_as_near(model):
     assert 30.0 - 1e-9 <= blind[3] <= 30.0 + tol + 1e-9
     assert near == near_seen == pytest.approx(12.0)
     assert clear == pytest.approx(30.0)
+
+
+def test_a_hidden_robot_is_left_out_of_the_scan_but_still_near():
+    """lane_hold hides robots waiting on their hold points from the others' scans:
+    that robot alone is left out (another is still seen), and it still counts as
+    near (the contact count)."""
+    wall = [(-5.0, 30.0, 5.0, 30.0)]
+    w = make(wall)
+    L, _, near = scan(w, 0.0, 0.0, math.pi / 2, others=[(0.0, 12.0), (0.0, 20.0)],
+                      hidden=[False, True, False])
+    assert L[3] == pytest.approx(19.5)  # the second robot, not the hidden first
+    assert near == pytest.approx(12.0)
+    L, _, near = scan(w, 0.0, 0.0, math.pi / 2, others=[(0.0, 12.0), (0.0, 20.0)],
+                      hidden=[False, True, True])
+    assert L[3] == pytest.approx(30.0) and near == pytest.approx(12.0)
 
 
 def test_behind_the_robot_is_not_seen():

@@ -12,6 +12,8 @@ Imported as it is, the module binds nothing and must not be called.
 One step, all robots seeing the poses of the step's start:
   1. sense: lidar at each pose (robot_contacts / collisions counted at poses
      1..T_i, the results of the moves; the start is checked by the loader);
+     with [scenario] lane_hold the robots waiting on their hold points are left
+     out of the others' scans (not out of the contact count);
   2. stop rule (phase 1): any clearance min(L) - radius <= stop_clear ends it;
   3. FLC2 (if on): rank, (alpha_1, alpha_n), eq 3, heading offsets eqs 4-5;
   4. per robot: the switch (fuzzy selector, hand-coded, avoid-only,
@@ -270,6 +272,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     # lane_hold: who waits in its lane for the team, and whether the team has gone in
     holds = lanes and w.lane_hold > 0.0
     waiting = np.zeros(n, np.bool_)  # after the team goes in: those that went together
+    hid = np.zeros(n, np.bool_)  # left out of the others' scans: those waiting, until they go
     released = False
     first_wait = -1  # the step the first robot began to wait
     gain = -1  # the last step a robot on its way came nearer than its nearest so far
@@ -308,10 +311,13 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             gain = -1
             hbest[:] = np.inf
         # 1. sense
+        for i in range(n):  # lane_hold: a robot waiting on its hold point is out of the scans
+            hid[i] = waiting[i] and not released
         for i in range(n):
             if not active[i]:
                 continue
-            c, near = lidar.sense(w, t, X[i], Y[i], H[i], i, X, Y, active, u, L[i])
+            c, near = lidar.sense(w, t, X[i], Y[i], H[i], i, X, Y, active, u, L[i],
+                                  hid if holds else None)
             if noisy:
                 for j in range(S):
                     L[i, j] = min(w.lidar_range, max(0.0, L[i, j] + w.noise[t, i, j]))

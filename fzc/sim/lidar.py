@@ -186,11 +186,12 @@ def disc_centre(w, t, c):
 
 
 @_nb
-def sense(w, t, px, py, h, me, X, Y, active, u, L):
+def sense(w, t, px, py, h, me, X, Y, active, u, L, hidden=None):
     """Fill L (sectors) for a robot at (px, py, h) at step t, with the world w
     (see scenario.Arrays) and the other active robots as discs (unless the
     world's lidar has see_robots off: then they are only measured, for the
-    contact count). Returns (clearance to obstacles and walls in all
+    contact count; so are the robots marked in `hidden`, those waiting on their
+    hold points under lane_hold). Returns (clearance to obstacles and walls in all
     directions, >= 0; nearest other robot's centre distance)."""
     S = L.shape[0]
     rng = w.lidar_range
@@ -247,7 +248,7 @@ def sense(w, t, px, py, h, me, X, Y, active, u, L):
         dk = math.sqrt(cx * cx + cy * cy)
         if dk < near:
             near = dk
-        if not w.see_robots:
+        if not w.see_robots or (hidden is not None and hidden[k]):
             continue
         if exact:
             disc_exact(cx, cy, w.radius, u, S, L)

@@ -238,8 +238,7 @@ def lanes_turn_floor(world: World) -> float:
 
 def lanes_warnings(world: World) -> tuple:
     """(message, hint, key) of each thing about the world's lanes that warns: a ring too
-    tight to go round (key lane_ring), a hold with robots that see each other (key
-    lane_hold)."""
+    tight to go round (key lane_ring)."""
     sc = world.scenario
     if sc.approach != "lanes":
         return ()
@@ -250,11 +249,6 @@ def lanes_warnings(world: World) -> tuple:
                     f"turning radius at the top speed ({floor:.3g} m): robots may not follow "
                     f"the ring to their lanes", f"lane_ring = {math.ceil(floor)} or more",
                     "lane_ring"))
-    if sc.lane_hold and world.lidar.see_robots:
-        out.append(("[scenario] lane_hold with robots that see each other: they steer round "
-                    "the waiting ones and may not reach their hold points, and the team "
-                    "waits for them (docs/tuning.md, \"Waiting for the team\")",
-                    "[lidar] see_robots = false", "lane_hold"))
     return tuple(out)
 
 
