@@ -394,8 +394,9 @@ def notes(results: Dict) -> list:
     if held_seen:
         N.append(f"**Waiting for the team, seeing each other** (the test and unseen maps, "
                  f"{len(held_seen)} teams): " + _team_line(held_seen) + ". Seeing each other "
-                 "the robots keep apart (few contacts), but a robot that steers round the "
-                 "waiting ones may not reach its own hold point, and the team waits for it.")
+                 "the robots keep apart (few contacts), but a robot that steers round "
+                 "teammates on its way in may not reach its own hold point, and the team "
+                 "waits for it.")
     if tr:
         N.append(f"**Robot contacts** (robot-robot overlaps) are frequent: "
                  f"{sum(c['robot_contacts'] for c in tr)} robot-steps over the six trained "

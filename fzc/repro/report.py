@@ -627,9 +627,9 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         a("")
         _block(L, "The same teams waiting for the team in their lanes, the robots seeing "
                   "each other (fzc's default sensing). A robot's selector then turns it away "
-                  "from the teammates waiting beside its way in; one the hold stops while "
-                  "it avoids seeks instead (docs/worlds.md). The world warns: robots may not "
-                  "reach their hold points, and the team waits for them.",
+                  "from teammates beside its way in; the ones waiting on their hold points "
+                  "are left out of the scans, and a robot the hold stops while it avoids "
+                  "seeks instead (docs/worlds.md).",
                _cases(results, "teams_held_seen"))
         if "teams_held" in figures:
             a(f"![teams_held]({_rel(figures['teams_held'], base)})")
