@@ -20,7 +20,8 @@
 - Waiting for the team: the teams of the test maps (with and without noise) and
   of the unseen maps once more unseen by each other, each along its own lane
   and waiting 9 m out (`HOLD`) until the team is there (`[scenario] approach =
-  "lanes"`, `lane_hold`; docs/worlds.md, "Waiting for the team"): groups
+  "lanes"`, `lane_hold`; docs/worlds.md, "Waiting for the team"), with
+  `escape_after` = `ESCAPE` (200 steps) against seek-avoid loops: groups
   "teams_held", "noise_held", "unseen_held"; and the same without noise with
   the robots seeing each other (fzc's default): "teams_held_seen",
   "unseen_held_seen".
@@ -57,6 +58,7 @@ class Plan:
 
 
 HOLD = 9.0  # m: lane_hold of the "held" groups (inside the default 12 m lane ring)
+ESCAPE = 200  # steps: their escape_after (chosen on the development maps, docs/tuning.md)
 
 
 def summary(res, world=None) -> Dict:
@@ -222,6 +224,7 @@ class Case:
     stats: Dict
     result: object = None  # EpisodeResult (records), not serialised
     world_obj: object = None
+    escape_after: int = 0  # the episode option (the "held" groups: ESCAPE)
 
     def to_dict(self) -> Dict:
         return {"group": self.group, "world": self.world, "label": self.label,
@@ -230,6 +233,7 @@ class Case:
                 "see_robots": self.world_obj is None or self.world_obj.lidar.see_robots,
                 "lane_hold": 0.0 if self.world_obj is None else
                 self.world_obj.scenario.lane_hold,
+                "escape_after": self.escape_after,
                 **self.stats}
 
 
@@ -246,7 +250,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
     def add(group, wname, w, label, ctl_, opts, rules, noise=0.0):
         res = _run(w, ctl_, opts)
         c = Case(group, wname, label, w.n_robots, noise, opts.switch, opts.coordination, rules,
-                 summary(res, w), res, w)
+                 summary(res, w), res, w, opts.escape_after)
         cases.append(c)
         s = c.stats
         log(f"  {group:8s} {wname:9s} {label:24s} arrived {s['arrived']}/{s['robots']}, "
@@ -287,7 +291,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
                                    hold=HOLD)
                         add(("noise_held" if sigma else "teams_held") + ("_seen" if see else ""),
                             wname, w, f"{n} robots" + (f", sigma {sigma:g} m" if sigma else ""),
-                            ctl, Options(), "trained", sigma)
+                            ctl, Options(escape_after=ESCAPE), "trained", sigma)
     if plan.baseline:
         base = Controllers.from_dir(baseline_dir)
         for wname, p in tests:
@@ -320,7 +324,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
                 for n in plan.teams:
                     add("unseen_held" + ("_seen" if see else ""), name,
                         _world(text, path, robots=n, max_steps=ms, see_robots=see, hold=HOLD),
-                        f"{n} robots", ctl, Options(), "trained")
+                        f"{n} robots", ctl, Options(escape_after=ESCAPE), "trained")
         if plan.baseline:  # the hand-set rules/ on the same maps, for comparison
             for n in plan.teams:
                 add("baseline_unseen", name, _world(text, path, robots=n, max_steps=ms),

@@ -386,11 +386,12 @@ def notes(results: Dict) -> list:
     if held:
         N.append(f"**Waiting for the team** (the test maps with and without noise and the "
                  f"unseen maps, {len(held)} teams unseen by each other, each along its lane "
-                 f"and waiting {held[0].get('lane_hold', 0):g} m out for the rest): "
+                 f"and waiting {held[0].get('lane_hold', 0):g} m out for the rest, escaping "
+                 f"seek-avoid loops after {held[0].get('escape_after', 0)} steps): "
                  + _team_line(held) + ". The rendezvous times the last metres where FLC2 "
-                 "alone does not (docs/worlds.md, \"Waiting for the team\"); it does "
-                 "nothing for a robot trapped on the way, and the robots still drive "
-                 "through each other.")
+                 "alone does not (docs/worlds.md, \"Waiting for the team\"); the escape "
+                 "frees robots trapped on the way, and the robots still drive through each "
+                 "other.")
     if held_seen:
         N.append(f"**Waiting for the team, seeing each other** (the test and unseen maps, "
                  f"{len(held_seen)} teams): " + _team_line(held_seen) + ". Seeing each other "

@@ -236,8 +236,8 @@ def _blind_target(results: Dict, group: str, what: str) -> List[Dict]:
 
 
 HELD_MODEL = ("{sensing}, each along its own lane and waiting in it until the team is there "
-              "(`approach = \"lanes\"`, `lane_hold = {hold:g}`; ours, not the paper's: the "
-              "last metres are timed by the rendezvous, not by FLC2)")
+              "(`approach = \"lanes\"`, `lane_hold = {hold:g}`{escape}; ours, not the "
+              "paper's: the last metres are timed by the rendezvous, not by FLC2)")
 
 
 def _held_target(results: Dict, group: str, what: str) -> List[Dict]:
@@ -249,7 +249,9 @@ def _held_target(results: Dict, group: str, what: str) -> List[Dict]:
     hold = cases[0].get("lane_hold") or 0.0
     sensing = ("seeing each other (fzc's default)" if cases[0].get("see_robots")
                else "unseen by each other")
-    model = HELD_MODEL.format(sensing=sensing, hold=hold)
+    esc = cases[0].get("escape_after") or 0
+    model = HELD_MODEL.format(sensing=sensing, hold=hold,
+                              escape=f", `--escape-after {esc}`" if esc else "")
     return [_team_target(cases, f"{what}, {model}: arrival, no collisions, spread <= 1 step",
                          f", {sum(c['robot_contacts'] for c in cases)} robot contacts in all")]
 
@@ -619,9 +621,12 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
           "the team lost on the way it waits out at the lanes, and the last metres are "
           "timed by that rendezvous rather than by FLC2 (docs/worlds.md, \"Waiting for "
           "the team\"; measurements in docs/tuning.md). FLC2 still sets the speeds on the "
-          "way, and with them how long the first robots wait. Robot contacts are still "
-          "counted; they are the overlaps of robots that drive through each other on the "
-          "way in.")
+          "way, and with them how long the first robots wait. The robots also escape "
+          "seek-avoid loops (`escape_after`"
+          + (f", {held[0].get('escape_after')} steps" if held[0].get("escape_after") else "")
+          + ": a robot no nearer the target for that long swaps its avoidance side), so "
+          "that fewer are trapped on the way. Robot contacts are still counted; they are "
+          "the overlaps of robots that drive through each other on the way in.")
         a("")
         L.extend(_case_table(held))
         a("")
