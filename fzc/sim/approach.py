@@ -119,14 +119,14 @@ def _crosses(w, t, x0, y0, x1, y1):
 @_nb
 def free_bearings(w, t, tx, ty, free):
     """free[k]: whether the lane at bearing 2 pi k / K from the target (K = free's
-    length) is open at step t: its line from the target out to 1 m beyond the ring
+    length) is open at step t: its line from the target out to RING_MARGIN beyond the ring
     crosses no obstacle or wall, and its points from d_miss / 2 (where a robot in its
     lane aims) out to there, 1 m apart (evenly, `MAX_POINTS` of them, on a longer
     lane), are at least a robot's radius plus lane_gap from every obstacle and wall.
     Lanes go only where robots can follow them in."""
     K = free.shape[0]
     need = w.radius + w.lane_gap
-    r0, r1 = 0.5 * w.d_miss, w.lane_ring + 1.0
+    r0, r1 = 0.5 * w.d_miss, w.lane_ring + RING_MARGIN
     n_pts = min(int(math.ceil(r1 - r0)) + 1, MAX_POINTS)  # 1 m apart, up to a ring of ~250 m
     step = (r1 - r0) / max(1, n_pts - 1)
     for k in range(K):
