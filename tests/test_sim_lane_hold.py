@@ -298,17 +298,20 @@ def test_sim_lane_hold_flag(tmp_path):
 
 @settings(max_examples=40, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(st.lists(st.tuples(st.floats(150, 300), st.floats(100, 250), st.floats(-3.1, 3.1)),
-                min_size=1, max_size=8, unique_by=lambda p: (round(p[0] / 12), round(p[1] / 12))),
+@given(st.lists(st.tuples(st.integers(0, 12), st.integers(0, 12), st.floats(0, 6),
+                          st.floats(0, 6), st.floats(-3.1, 3.1)),
+                min_size=1, max_size=8, unique_by=lambda p: (p[0], p[1])),
        st.booleans())
 def test_any_team_on_an_open_map_arrives_together(ctl, starts, coord):
     """Wherever a team starts on an open map (its walls out of the lidar's reach), facing
     anywhere, FLC2 on or off: every robot arrives, within a thousandth of a step of the
-    others."""
+    others. Each start lies in its own 12 m cell of a grid (jittered by up to 6 m),
+    so no two bodies overlap."""
+    pts = [[150 + 12 * i + dx, 100 + 12 * j + dy, h] for i, j, dx, dy, h in starts]
     w = parse_world(
         "[world]\nsize = [700, 700]\nmax_steps = 1500\n[lidar]\nsee_robots = false\n"
         "[scenario]\ntarget = [450, 450]\napproach = \"lanes\"\nlane_hold = 9\n"
-        f"lane_wait = 0\nstarts = {[list(p) for p in starts]}\n")
+        f"lane_wait = 0\nstarts = {pts}\n")
     res = run_episode(w, ctl, Options(coordination=coord), record=False)
     assert res.all_arrived
     assert res.arrival_spread < 1e-3
