@@ -28,9 +28,9 @@ def ctl():
     return Controllers.from_dir(RULES)
 
 
-def _world(extra="", starts=STARTS, approach='"lanes"'):
+def _world(extra="", starts=STARTS, approach='"lanes"', max_steps=1500):
     return parse_world(
-        "[world]\nsize = [300, 300]\nmax_steps = 1500\n[lidar]\nsee_robots = false\n"
+        f"[world]\nsize = [300, 300]\nmax_steps = {max_steps}\n[lidar]\nsee_robots = false\n"
         f"[scenario]\ntarget = [250, 250]\napproach = {approach}\nstarts = {starts}\n{extra}",
         "w.toml")
 
@@ -125,7 +125,7 @@ def test_lane_wait_does_not_give_up_on_a_late_robot(ctl):
     assert late.arrivals[0] > first + 100  # they waited far longer than 30 steps
 
 
-def _release_run(D_of, steps, wait, waiting_from=0):
+def _release_run(D_of, steps, wait, waiting_from=0, deadline=10 ** 9):
     """episode._release over `steps` steps for robot 0 waiting on its hold point (from
     step waiting_from) and robot 1 on its way at distance D_of(t); the step the team
     goes in, or None."""
@@ -141,7 +141,8 @@ def _release_run(D_of, steps, wait, waiting_from=0):
         X[0] = 9.0 if t >= waiting_from else 20.0
         D = np.array([np.hypot(X[0], Y[0]), D_of(t)])
         released, first, gain, far = f(t, X, Y, np.zeros(2), D, phi, inb, active, waiting,
-                                       released, first, gain, best, 0.0, 0.0, 9.0, wait, 5.0)
+                                       released, first, gain, best, 0.0, 0.0, 9.0, wait, 5.0,
+                                       deadline)
         if released:
             return t
     return None
@@ -165,6 +166,31 @@ def test_lane_wait_counts_from_the_last_gain_of_a_robot_on_its_way():
     assert _release_run(stuck, 500, wait=0) is None  # no limit
     # nobody waiting yet: no release, however long the stall
     assert _release_run(stuck, 500, wait=30, waiting_from=10 ** 6) is None
+
+
+def test_the_team_goes_in_by_the_last_step_that_still_arrives():
+    """A robot on its way keeps the team waiting, but never past the deadline: the
+    last step from which those waiting still cross the arrival circle by max_steps."""
+    def coming(t):
+        return 300.0 - 0.5 * t
+
+    assert _release_run(coming, 500, wait=30, deadline=420) == 420
+    assert _release_run(coming, 500, wait=0, deadline=420) == 420  # no limit but this
+    # nobody waiting: the deadline alone sends nobody in
+    assert _release_run(coming, 500, wait=30, waiting_from=10 ** 6, deadline=420) is None
+
+
+def test_a_team_waiting_for_a_robot_that_cannot_come_in_time_goes_in_before_the_end(ctl):
+    """Five robots near the target and one 325 m out with 400 steps to go: it gains all
+    the way, so lane_wait never runs out, and the five go in at the deadline and cross
+    together by the last step, where the sixth is still on its way."""
+    five = [[150 + 6 * k, 150 + 6 * (k % 2), 0.785] for k in range(5)]
+    w = _world("lane_hold = 9\n", five + [[20, 20, 0.785]], max_steps=400)
+    res = run_episode(w, ctl, Options(coordination=False), record=True)
+    a = np.array(res.arrivals[:5])
+    assert res.arrivals[5] is None and np.all(a <= 400) and np.ptp(a) < 1e-3
+    deadline = 400 - math.ceil((9 - 5) / (w.robot.speed * w.dt)) - 2
+    assert np.all(a > deadline)  # they went in no earlier
 
 
 def test_the_team_waits_again_for_a_new_target(ctl):

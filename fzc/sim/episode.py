@@ -128,7 +128,7 @@ def _hold_point(tx, ty, phi, hold):
 
 @_nb
 def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, gain, best,
-             tx, ty, hold, wait, d_miss):
+             tx, ty, hold, wait, d_miss, deadline):
     """lane_hold at step t: mark the robots now waiting (inbound, within HOLD_TOL of
     their lane's hold point), and note the last step `gain` at which a robot still on
     its way came HOLD_GAIN nearer than its nearest so far (`best`, its route's length
@@ -137,8 +137,10 @@ def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, g
     circle). The team goes in once every active robot waits facing in along its lane
     (its seek bearing brg within FACE_TOL: it turns where it stands), or, with some
     waiting, once no robot on its way has gained for `wait` steps (0: no limit): those
-    still coming may be late, those that stopped gaining are trapped. Then it stays
-    gone, and the waiting mark names those that went."""
+    still coming may be late, those that stopped gaining are trapped; and, with some
+    waiting, at step `deadline` at the latest, the last from which they still arrive
+    by the episode's end. Then it stays gone, and the waiting mark names those that
+    went."""
     if not released:
         released = True
         for i in range(D.shape[0]):
@@ -154,8 +156,8 @@ def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, g
                         gain = t
                 if not waiting[i] or abs(brg[i]) > FACE_TOL:
                     released = False
-        if (not released and wait > 0 and first_wait >= 0
-                and t - max(first_wait, gain) >= wait):
+        if not released and first_wait >= 0 and (
+                t >= deadline or (wait > 0 and t - max(first_wait, gain) >= wait)):
             released = True
     far = 0.0
     if released:
@@ -278,6 +280,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     gain = -1  # the last step a robot on its way came nearer than its nearest so far
     hbest = np.full(n, np.inf)  # ... that nearest (its route's length)
     far = 0.0
+    # ... and the last step it may wait to: those waiting still arrive by max_steps
+    hold_deadline = T - int(math.ceil((w.lane_hold - w.d_miss) / (w.v0 * w.dt))) - 2
     # held outputs (hold: yes): each robot's own last values, FLC2's one team's
     hA = _hold_state(auxA, AVOID_HOLD_AUX, n)
     hS = _hold_state(auxS, SELECT_HOLD_AUX, n)
@@ -354,7 +358,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
         if holds:
             released, first_wait, gain, far = _release(
                 t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, gain, hbest,
-                tx, ty, w.lane_hold, w.lane_wait, w.d_miss)
+                tx, ty, w.lane_hold, w.lane_wait, w.d_miss, hold_deadline)
         # 3. coordination
         if coord:
             m = coordinator.rank(D, active, order)
