@@ -324,6 +324,24 @@ def test_escape_after_breaks_the_seek_avoid_cycle_of_a_pocket(ctl):
     assert np.array_equal(esc.trajectory[: first + 1], paper.trajectory[: first + 1])
 
 
+def test_escape_after_turns_a_robot_back_from_a_wall_that_leads_away(ctl):
+    """A robot beside the map's top wall, heading along it, the target behind it on
+    its right: the selector keeps it on the wall, away from the target, to the far end
+    of the map. Swapping the avoidance side would follow the wall on; escape_after
+    turns it back to its target (it seeks over the clear half of its scan) instead."""
+    w = parse_world("[world]\nsize = [600, 100]\nmax_steps = 1500\n[scenario]\n"
+                    "target = [40, 40]\nstarts = [[60, 90, 0]]\n")
+    paper = run_episode(w, ctl, Options(coordination=False)).robots[0]
+    assert paper.arrived_step is None and paper.trajectory[:, 0].max() > 500
+    esc = run_episode(w, ctl, Options(coordination=False, escape_after=60)).robots[0]
+    assert esc.arrived_step is not None and esc.collisions == 0
+    assert 2 not in esc.behaviour  # no side swapped: it turned back
+    assert esc.trajectory[:, 0].max() < 100  # within 40 m of where it started
+    # the paper's steps until it had stalled for 60 (seeking from there on)
+    assert np.array_equal(esc.trajectory[:61], paper.trajectory[:61])
+    assert np.all(esc.behaviour[:60] == 0) and esc.behaviour[60] == 1
+
+
 @pytest.mark.parametrize("bad", [-1, 2.5])
 def test_escape_after_is_a_whole_number_of_steps(ctl, bad):
     from fzc.errors import FzError

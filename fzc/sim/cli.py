@@ -56,7 +56,8 @@ def _write(path: str, text: str) -> None:
 @click.option("--seed", type=int, default=None, help="replace [world] seed (clutter, noise)")
 @click.option("--escape-after", type=click.IntRange(min=0, max=MAX_STEPS), default=0,
               show_default=True,
-              help="a robot no nearer the target for N steps swaps its avoidance side "
+              help="a robot no nearer the target for N steps swaps its avoidance side, "
+                   "or turns back to the target from a wall that leads away "
                    f"(0: off, the paper's selector; at most {MAX_STEPS}, the most steps "
                    "a world runs)")
 @click.option("--give-way", type=click.FloatRange(min=0), default=0.0, show_default=True,

@@ -82,21 +82,44 @@ def _keep(out, hold_out, state, i):
         state[i, j] = out[hold_out[j]]
 
 
+BACK_CLEAR = 20.0  # m: escape_after turns a robot back with its scan this clear toward the target
+BACK_FRONT = 10.0  # m: ... and its turning back ends with something this near ahead
+BACK_STEADY = 0.5  # ... only after it avoided throughout this share of the stall (its end)
+
+
 @_nb
-def _escape(d, best, stall, side, i, after, margin):
+def _escape(d, best, stall, side, back, i, after, margin, b, Li, steady):
     """escape_after: robot i, at distance d, has come no nearer than `margin`
-    inside its best so far for `after` steps: it swaps the side its avoidance
-    keeps the boundary on (the mirrored scan, the turn negated) and starts
-    counting again from here."""
+    inside its best so far for `after` steps. With its target behind it (bearing b
+    beyond 90 deg), the half of its scan Li on the target's side clear beyond
+    BACK_CLEAR and `steady` (it avoided throughout the stall's last BACK_STEADY
+    share), it turns back: it seeks until it faces the target (`back`; the caller
+    ends it). Its boundary then leads away from the target, and swapping sides
+    would follow it on (along a straight wall both sides run on). Otherwise it swaps
+    the side its avoidance keeps the boundary on (the mirrored scan, the turn
+    negated). Either way it starts counting again from here."""
     if d < best[i] - margin:
         best[i] = d
         stall[i] = 0
         return
     stall[i] += 1
     if stall[i] >= after:
-        side[i] = not side[i]
+        S = Li.shape[0]
+        clear = Li[:S // 2].min() if b < 0.0 else Li[S - S // 2:].min()
+        if steady and abs(b) > math.pi / 2 and clear > BACK_CLEAR:
+            back[i] = True
+        else:
+            side[i] = not side[i]
         stall[i] = 0
         best[i] = d
+
+
+@_nb
+def _turning_back(b, Li):
+    """A robot escape_after turned back goes on seeking while its target's bearing b
+    is beyond 45 deg and nothing is within BACK_FRONT in its three middle sectors."""
+    m = Li.shape[0] // 2
+    return abs(b) >= math.pi / 4 and min(Li[m - 1], Li[m], Li[m + 1]) >= BACK_FRONT
 
 
 @_nb
@@ -261,6 +284,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     best = np.full(n, np.inf)
     stall = np.zeros(n, np.int64)
     side = np.zeros(n, np.bool_)
+    back = np.zeros(n, np.bool_)  # ... turning back to its target
+    sought = np.zeros(n, np.int64)  # ... the last step it sought
     # [scenario] approach = "lanes": each robot's lane round the target, whether it is in it
     lanes = w.lane_ring > 0.0
     lane_angle = approach.lane_angle(w.radius, w.d_miss, w.lane_gap)
@@ -376,7 +401,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             mirrored = False
             if o.switch == FUZZY:
                 if o.escape_after > 0:
-                    _escape(D[i], best, stall, side, i, o.escape_after, o.escape_margin)
+                    _escape(D[i], best, stall, side, back, i, o.escape_after, o.escape_margin,
+                            brg[i], L[i], t - sought[i] > BACK_STEADY * o.escape_after)
                 xs[0] = brg[i] / math.pi
                 for j in range(S):
                     xs[j + 1] = L[i, j]
@@ -385,6 +411,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 select_eval(xs, thS, auxS, out1, WS)
                 _keep(out1, SELECT_HOLD_OUT, hS, i)
                 seek = not (out1[0] < 0.5)  # 0 avoid, 1 seek; NaN (nothing fired): seek
+                if back[i]:  # escape_after turned it back to its target
+                    back[i] = _turning_back(brg[i], L[i])
+                    seek = seek or back[i]
                 mirrored = side[i]  # escape_after: the other side once stalled
             elif o.switch == HANDCODED:
                 av, mirrored = baseline.decide(L[i], D[i], o.switch_dist)
@@ -401,6 +430,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                               > (w.lane_ring + approach.RING_MARGIN) ** 2)
                 turn[i] = brg[i] + adj[i] if offset else brg[i]
                 beh[i] = B_SEEK
+                sought[i] = t
             else:
                 if mirrored:
                     baseline.mirror(L[i], xa)

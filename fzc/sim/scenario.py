@@ -48,7 +48,9 @@ class Options:
     for this many steps swaps the side its avoidance controller keeps the
     boundary on, as the hand-coded switch's mirrored avoidance does. It breaks
     the seek-avoid cycles that trap robots in pockets (docs/tuning.md, "Escaping
-    the seek-avoid cycles").
+    the seek-avoid cycles"). A robot that avoided all the stall's last half,
+    its target behind it and the scan clear on the target's side, turns back to
+    the target instead (docs/worlds.md, "Behaviour").
     give_way (m; 0, the paper's, is off): a robot with another robot's centre
     within this distance and within give_way_angle (deg) of its heading moves
     at 0.5 v0 (the slowest FLC2 asks for) in that step, whatever its speed
