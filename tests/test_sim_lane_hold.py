@@ -78,8 +78,21 @@ def test_robots_that_see_each_other_still_go_in_together(ctl):
             f"target = [250, 250]\napproach = \"lanes\"\nstarts = {block}\n")
     lanes = run_episode(parse_world(text), ctl, Options(), record=False)
     assert lanes.all_arrived and lanes.arrival_spread > 50.0
-    held = run_episode(parse_world(text + "lane_hold = 9\n"), ctl, Options(), record=False)
+    held = run_episode(parse_world(text + "lane_hold = 9\n"), ctl, Options(), record=True)
     assert held.all_arrived and held.arrival_spread < 1e-3
+    # and none that moves comes within touching (a diameter, 1 m) of one standing on its
+    # hold point: off their lanes they keep that far outside the hold circle (6 such
+    # contacts when they went up to the circle itself)
+    T = max(r.steps for r in held.robots)
+    P = np.full((len(held.robots), T + 1, 2), np.nan)
+    still = np.zeros((len(held.robots), T + 1), bool)
+    for i, r in enumerate(held.robots):
+        P[i, :r.steps + 1] = r.trajectory[:, :2]
+        still[i, 1:r.steps + 1] = r.speed == 0.0
+    for t in range(1, T + 1):
+        standing, moving = P[still[:, t], t], P[~still[:, t], t]
+        d = np.hypot(*(standing[:, None, :] - moving[None, :, :]).transpose(2, 0, 1))
+        assert not np.any(d < 1.0), t
 
 
 def test_a_waiting_robot_is_out_of_the_others_scans(ctl):
@@ -207,7 +220,8 @@ def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
 
     def speed(x, y, h, inbound=True, **kw):
         a = dict(d=0.0, phi=0.0, inbound=inbound, waiting=False, released=False, far=0.0,
-                 hold=9.0, tx=0.0, ty=0.0, d_miss=5.0, v0=1.0, dt=0.5, max_turn=0.1)
+                 hold=9.0, edge=episode._hold_edge.py_func(9.0, 12.0, 0.5), tx=0.0,
+                 ty=0.0, d_miss=5.0, v0=1.0, dt=0.5, max_turn=0.1)
         a.update(kw)
         return f(1.5, x, y, h, 0.0, **a)
 
@@ -218,17 +232,21 @@ def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
     assert speed(9.5, 0.3, math.pi) == 0.0  # 31 deg off, within a step
     assert speed(12.0, 2.0, math.pi) == 1.5  # 34 deg off, 3.6 m away
     assert speed(12.0, 0.0, 0.0) == 0.0  # facing away
-    # off its lane: never into the hold circle
-    assert speed(9.5, 0.0, math.pi, inbound=False) == pytest.approx(1.0)
-    assert speed(9.0, 0.0, math.pi, inbound=False) == 0.0  # on the circle, heading in
-    assert speed(9.0, 0.0, 0.0, inbound=False) == 1.5  # heading out
-    assert speed(3.0, 0.0, 0.0, inbound=False) == 1.5  # inside already (a new target)
+    # off its lane: never within a robot's diameter (1 m) of the hold circle, so never
+    # touching a robot waiting on it
+    assert speed(10.5, 0.0, math.pi, inbound=False) == pytest.approx(1.0)
+    assert speed(10.0, 0.0, math.pi, inbound=False) == 0.0  # on that circle, heading in
+    assert speed(9.5, 0.0, math.pi, inbound=False) == 0.0  # pushed inside it, heading in
+    assert speed(9.5, 0.0, 0.0, inbound=False) == 1.5  # heading out
+    assert speed(3.0, 0.0, 0.0, inbound=False) == 1.5  # inside the hold circle (a new target)
+    # ... but no further out than halfway to the lane ring it goes round on
+    assert episode._hold_edge.py_func(11.0, 12.0, 0.5) == 11.5
     assert speed(9.0, 0.0, math.pi, waiting=True) == 0.0
     # once the team goes in: v0 times the distance left over the farthest's
     go = dict(released=True, waiting=True, far=4.0, d=7.0)
     assert speed(7.0, 0.0, math.pi, **go) == pytest.approx(0.5)
-    assert f(0.7, 7.0, 0.0, math.pi, 0.0, 7.0, 0.0, True, False, True, 4.0, 9.0, 0.0, 0.0,
-             5.0, 1.0, 0.5, 0.1) == 0.7  # one that was not waiting goes on as it was
+    assert f(0.7, 7.0, 0.0, math.pi, 0.0, 7.0, 0.0, True, False, True, 4.0, 9.0, 10.0, 0.0,
+             0.0, 5.0, 1.0, 0.5, 0.1) == 0.7  # one that was not waiting goes on as it was
 
 
 # ------------------------------------------------------------------ the keys

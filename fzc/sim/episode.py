@@ -25,7 +25,7 @@ One step, all robots seeing the poses of the step's start:
      turn negated while the robot's side is swapped); its speed alpha_i v0
      (FLC2) or v0, and 0.5 v0 while it gives way (give_way) to a robot ahead;
      with [scenario] lane_hold, bounded by the hold (`_hold_speed`): off its lane
-     never into the hold circle, in it onto its hold point, 0 while it waits
+     never within a diameter of the hold circle, in it onto its hold point, 0 while it waits
      there for the team, and once the team goes in (`_release`) timed so that
      those that waited arrive together (FLC2 reads the speed the stack asked for);
      a robot the hold stops while it avoids seeks instead;
@@ -191,8 +191,8 @@ def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, g
 
 
 @_nb
-def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, far, hold, tx, ty,
-                d_miss, v0, dt, max_turn):
+def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, far, hold, edge, tx,
+                ty, d_miss, v0, dt, max_turn):
     """A robot's speed under lane_hold: s (as the stack set it) until the team goes in,
     but
       - in its lane (inbound, making for its hold point, approach.guide's `stop`):
@@ -201,8 +201,10 @@ def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, far, hold,
         FACE_TOL; otherwise it turns where it stands. So it stops on the point, and
         does not circle it (slowed to the distance left alone, a robot facing across
         its point circles it, its turning radius shrinking no faster than the gap);
-      - out of it: never into the hold circle (radius `hold` round the target
-        (tx, ty)): the move stops where it would cross it;
+      - out of it: never into the circle of radius `edge` round the target (tx, ty),
+        the hold circle widened by a robot's diameter (`_hold_edge`), so it passes
+        no waiting robot closer than touching: the move stops where it would cross
+        it;
     0 while it waits; once the team goes in, v0 times its distance left d - d_miss over
     the farthest's, so that all cross the arrival circle together (a robot that was
     not waiting then goes on at s)."""
@@ -227,11 +229,20 @@ def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, far, hold,
         return s  # inside already (a new target): it makes for its lane
     x1, y1, _, _ = robots.step(x, y, h, turn, s, dt, max_turn)
     r1 = math.sqrt((x1 - tx) ** 2 + (y1 - ty) ** 2)
-    if r1 >= hold or r1 >= r0:
+    if r1 >= edge or r1 >= r0:
         return s
-    if r0 <= hold + HOLD_TOL:
-        return 0.0  # on the circle (to HOLD_TOL), heading in
-    return s * max(0.0, robots.crossing(x, y, x1, y1, tx, ty, hold))
+    if r0 <= edge + HOLD_TOL:
+        return 0.0  # on the circle (to HOLD_TOL) or inside it, heading in
+    return s * max(0.0, robots.crossing(x, y, x1, y1, tx, ty, edge))
+
+
+@_nb
+def _hold_edge(hold, ring, radius):
+    """How near the target a robot off its lane may come under lane_hold: the hold
+    circle widened by a robot's diameter, so that a robot going round does not touch
+    the robots waiting on it, but no further than halfway out to the lane ring, which
+    it goes round on."""
+    return min(hold + 2.0 * radius, 0.5 * (hold + ring))
 
 
 @_nb
@@ -307,6 +318,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     far = 0.0
     # ... and the last step it may wait to: those waiting still arrive by max_steps
     hold_deadline = T - int(math.ceil((w.lane_hold - w.d_miss) / (w.v0 * w.dt))) - 2
+    hold_edge = _hold_edge(w.lane_hold, w.lane_ring, w.radius)  # ... off their lanes, no nearer
     # held outputs (hold: yes): each robot's own last values, FLC2's one team's
     hA = _hold_state(auxA, AVOID_HOLD_AUX, n)
     hS = _hold_state(auxS, SELECT_HOLD_AUX, n)
@@ -449,8 +461,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             asked[i] = spd[i]
             if holds:
                 s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
-                                  waiting[i], released, far, w.lane_hold, tx, ty, w.d_miss,
-                                  w.v0, w.dt, w.max_turn)
+                                  waiting[i], released, far, w.lane_hold, hold_edge, tx, ty,
+                                  w.d_miss, w.v0, w.dt, w.max_turn)
                 if s_h == 0.0 and not released and beh[i] != B_SEEK:
                     # held (waiting, its move into the hold circle, or a turn away from
                     # its hold point) while it avoids: it seeks instead, or the selector's
@@ -459,8 +471,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                     turn[i] = brg[i]
                     beh[i] = B_SEEK
                     s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
-                                      waiting[i], released, far, w.lane_hold, tx, ty,
-                                      w.d_miss, w.v0, w.dt, w.max_turn)
+                                      waiting[i], released, far, w.lane_hold, hold_edge,
+                                      tx, ty, w.d_miss, w.v0, w.dt, w.max_turn)
                 spd[i] = s_h
         # 5. move and arrive
         any_left = False
