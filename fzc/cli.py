@@ -13,7 +13,7 @@ import click
 
 from . import __version__
 from .cliutil import echo_diags as _echo_diags
-from .cliutil import expand_paths, guarded, write_atomic
+from .cliutil import expand_paths, guarded, refuse_overwrite, write_atomic
 from .cliutil import read_text as _read_text
 from .errors import Diagnostic, FzError
 
@@ -92,7 +92,7 @@ def fmt(files, check_only):
     for f in expand_paths(files):
         try:
             if f == "-":
-                text = sys.stdin.read()
+                text = _read_text("-")
                 click.echo(format_text(text, "<stdin>"), nl=False)
                 continue
             text = _read_text(f)
@@ -106,7 +106,12 @@ def fmt(files, check_only):
             if check_only:
                 click.echo(f"would reformat {f}", err=True)
             else:
-                write_atomic(Path(f), new)
+                try:
+                    write_atomic(Path(f), new)
+                except OSError as e:
+                    _echo_diags([Diagnostic(f"cannot write: {e.strerror or e}", f)])
+                    bad += 1
+                    continue
                 click.echo(f"reformatted {f}", err=True)
     if bad:
         sys.exit(1)
@@ -176,7 +181,7 @@ def eval_(file, system_name, input_path):
     sysobj = m.system(system_name)
     k = m.compile(sysobj.name)
     src = "<stdin>" if input_path == "-" else input_path
-    text = sys.stdin.read() if input_path == "-" else _read_text(input_path)
+    text = _read_text(input_path)
     rows = list(csv.reader(io.StringIO(text)))
     if not rows:
         raise FzError(Diagnostic("no CSV header: expected a line of input names", src, 1))
@@ -281,6 +286,7 @@ def compile_(files, system_name, output, emit_source, dtype):
         paths = expand_paths(files)
         if len(paths) != 1:
             raise FzError(f"-o and --emit-source take one FILE, not {len(paths)}")
+        refuse_overwrite(output, paths)
         m = load(paths[0])
         _echo_diags(m.warnings)
         s = m.system(system_name)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+import stat
 import sys
 import tempfile
 from pathlib import Path
@@ -43,6 +44,8 @@ def guarded(code_on_error: int = 1):
                 raise
             except RecursionError:
                 click.echo("fzc: error: input nests too deeply", err=True)
+                if os.environ.get("FZC_DEBUG"):
+                    raise
                 sys.exit(code_on_error)
             except BrokenPipeError:
                 # the reader went away (`fzc sim ... | head`): stop quietly, as a
@@ -84,16 +87,55 @@ def write_atomic(path: Path, data: Union[str, bytes]) -> None:
     readers never see half a file, and an error leaves the old file as it was.
 
     A symbolic link is written through: the file it points to is replaced (the
-    temporary file goes next to it) and the link stays. An OSError names `path`,
-    never the temporary file."""
+    temporary file goes next to it) and the link stays. A path that is not a file
+    (a device such as /dev/null or /dev/stdout, a named pipe) is written to as a
+    stream: there is no file to replace, and replacing the device would be wrong. An
+    OSError names `path`, never the temporary file."""
     given = Path(path)
-    path = Path(os.path.realpath(given)) if given.is_symlink() else given
     try:
+        try:
+            mode = os.stat(given).st_mode
+        except (FileNotFoundError, NotADirectoryError):
+            mode = None
+        if mode is not None and not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
+            _write_stream(given, data)
+            return
+        path = Path(os.path.realpath(given)) if given.is_symlink() else given
         _write_atomic(path, data)
     except OSError as e:
         if e.errno is None:
             raise
         raise OSError(e.errno, e.strerror, str(given)) from None
+
+
+def _write_stream(path: Path, data: Union[str, bytes]) -> None:
+    mode = {"mode": "wb"} if isinstance(data, bytes) else {
+        "mode": "w", "encoding": "utf-8", "newline": ""}
+    with open(path, **mode) as fh:
+        fh.write(data)
+
+
+def same_file(a, b) -> bool:
+    """Whether paths a and b name one file (links followed)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        pass
+    try:
+        return Path(a).resolve() == Path(b).resolve()
+    except OSError:
+        return False
+
+
+def refuse_overwrite(output, inputs, option: str = "-o") -> None:
+    """An FzError when writing `output` would overwrite one of `inputs` (say, `fzc
+    compile -o a.fz a.fz`, which would replace the rule file by its kernel)."""
+    if output is None or str(output) == "-":
+        return
+    for f in inputs:
+        if f is not None and str(f) != "-" and same_file(output, f):
+            raise FzError(Diagnostic(f"{option} would overwrite the input file {f}",
+                                     str(output)))
 
 
 def _write_atomic(path: Path, data: Union[str, bytes]) -> None:
@@ -121,8 +163,12 @@ def _write_atomic(path: Path, data: Union[str, bytes]) -> None:
 
 
 def read_text(path: str) -> str:
+    """A file's text (UTF-8, a byte-order mark dropped), `-` standard input's (decoded
+    the same way, named <stdin>), or an FzError."""
     from .parse import decode
 
+    if path == "-":
+        return decode(sys.stdin.buffer.read(), "<stdin>")
     try:
         data = Path(path).read_bytes()
     except IsADirectoryError:

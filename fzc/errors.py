@@ -30,16 +30,26 @@ class Diagnostic:
                else f"{self.severity}: {self.message}"]
         if self.source_line is not None and self.line:
             text = self.source_line.rstrip("\r\n").expandtabs(1)
+            col = self.col
+            if len(text) > SHOWN:  # a long line: the part round the column, marked cut
+                start = max(0, min(col - 1 - SHOWN // 3, len(text) - SHOWN)) if col else 0
+                pre = "..." if start else ""
+                post = "..." if start + SHOWN < len(text) else ""
+                text = pre + text[start:start + SHOWN] + post
+                col = col - start + len(pre) if col else 0
             out.append("    " + text)
-            if self.col:
-                w = max(1, min(self.width, len(text) - self.col + 1))
-                out.append("    " + " " * (self.col - 1) + "^" + "~" * (w - 1))
+            if col:
+                w = max(1, min(self.width, len(text) - col + 1))
+                out.append("    " + " " * (col - 1) + "^" + "~" * (w - 1))
         if self.hint:
             out.append(f"    hint: {self.hint}")
         return "\n".join(out)
 
     def __str__(self) -> str:
         return self.render()
+
+
+SHOWN = 120  # characters of a source line a diagnostic quotes at most
 
 
 class FzError(Exception):

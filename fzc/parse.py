@@ -597,6 +597,14 @@ def parse_with_comments(text: str, path: str = "<string>") -> Tuple[ir.File, Lis
         col = off - (text.rfind("\n", 0, off) + 1) + 1
         raise smap.error("this file contains a NUL character; is it a binary file?",
                          line=line, col=col)
+    lone = re.search(r"\r(?!\n)", text)
+    if lone:  # classic Mac line ends: the file would read as one line (one comment)
+        off = lone.start()
+        line = text.count("\n", 0, off) + 1
+        col = off - (text.rfind("\n", 0, off) + 1) + 1
+        raise smap.error("a carriage return (CR) that ends no CRLF line: fzc reads lines "
+                         "ended by LF or CRLF", line=line, col=col,
+                         hint="convert the line ends to LF, e.g. with `mac2unix FILE`")
     try:
         tree = lark.parse(text)
         found = list(comments)

@@ -198,7 +198,15 @@ def test_the_tune_cli_and_the_world_check_agree_on_the_step_cap():
 def _damage(path, how):
     doc = json.loads(path.read_text())
     st = doc["state"]
-    if how == "iteration":
+    if how == "algorithm-int":
+        st["algorithm"] = 5
+    elif how == "history-row":
+        st["history"] = [{}]
+    elif how == "history-number":
+        st["history"][0]["front_size"] = "many"
+    elif how == "settings-null":
+        st["algorithm"]["settings"] = None
+    elif how == "iteration":
         st["iteration"] = -5
     elif how == "iteration-mismatch":
         st["iteration"] = 0
@@ -208,6 +216,10 @@ def _damage(path, how):
 
 
 @pytest.mark.parametrize("how, message", [
+    ("algorithm-int", ""),
+    ("history-row", "history row 1 is not a row of iteration, evaluations, front_size"),
+    ("history-number", "history row 1: front_size 'many' is not a number"),
+    ("settings-null", ""),
     ("iteration", "iteration -5 is not a whole number >= 0"),
     ("iteration-mismatch", "iteration 0, but 1 history rows"),
     ("shape", "an array's shape is a list of sizes >= 0, not [-4, 120]"),
@@ -249,3 +261,161 @@ def test_plot_write_error_names_the_destination(tmp_path):
     assert code == 1
     assert f"{dest}: error: cannot write the figure: No such file or directory" in out
     assert ".tmp" not in out
+
+
+# ---------------------------------------------------------------- 11: what a fuzz run found
+
+
+def test_fmt_that_cannot_write_says_so(tmp_path, monkeypatch):
+    import fzc.cli
+
+    p = tmp_path / "a.fz"
+    p.write_text(TSK.format(order=0, cons="5") + "\n\n\n")  # fmt drops the blank lines
+    before = p.read_text()
+
+    def refuse(path, data):
+        raise PermissionError(1, "Operation not permitted", str(path))
+
+    monkeypatch.setattr(fzc.cli, "write_atomic", refuse)
+    code, out = run("fmt", p)
+    assert code == 1 and f"{p}: error: cannot write: Operation not permitted" in out, out
+    assert p.read_text() == before
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no named pipes")
+def test_output_to_a_named_pipe_is_written_into_it_not_replaced(tmp_path):
+    import stat
+    import threading
+
+    from fzc.cliutil import write_atomic
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    link = tmp_path / "link"
+    link.symlink_to(fifo)
+    for dest in (fifo, link):
+        got = []
+        reader = threading.Thread(target=lambda: got.append(open(fifo, "rb").read()))
+        reader.start()
+        write_atomic(dest, b"through the pipe")
+        reader.join(10)
+        assert got == [b"through the pipe"]
+        assert stat.S_ISFIFO(os.stat(fifo).st_mode) and link.is_symlink()
+
+
+def test_an_output_that_is_an_input_is_refused(tmp_path):
+    a = tmp_path / "a.fz"
+    a.write_text((RULES / "flc2.fz").read_text())
+    before = a.read_bytes()
+    for args in (("compile", "-o", a, a), ("export", "--to", "fll", "-o", a, a),
+                 ("plot", "-o", a, a)):
+        code, out = run(*args)
+        assert code == 1 and f"{a}: error: -o would overwrite the input file {a}" in out, out
+        assert a.read_bytes() == before
+    w = tmp_path / "w.toml"
+    w.write_text("[scenario]\ntarget = [50, 50]\nstarts = [[10, 10, 0]]\n")
+    code, out = run("sim", w, "--json", w, "--rules", RULES)
+    assert code == 1 and f"{w}: error: --json would overwrite the input file {w}" in out, out
+    assert "[scenario]" in w.read_text()
+
+
+@pytest.mark.parametrize("data, shown", [
+    (b"[scenario]\ntarget = [100, 100]\nstarts = [[10, 10, 0],\n",
+     ":3: error: TOML: invalid value at the end of the file"),
+    (b"[scenario]\ntarget = [100, 100] # caf\xe9\n", ":2:26: error: not UTF-8 text (byte 0xe9)"),
+    (b"[scenario]\ntarget = [100, 100]\nx = " + b"[" * 3000 + b"]" * 3000 + b"\n",
+     ":3: error: TOML: arrays or tables nest too deeply"),
+])
+def test_world_file_errors_have_a_line(tmp_path, data, shown):
+    w = tmp_path / "w.toml"
+    w.write_bytes(data)
+    code, out = run("sim", w, "--rules", RULES)
+    assert code == 1 and f"{w}{shown}" in out, out
+
+
+def test_a_long_source_line_is_quoted_round_its_column():
+    from fzc.errors import Diagnostic
+
+    line = "a" * 150 + "X" + "b" * 150
+    text = Diagnostic("here", "f.fz", 3, 151, source_line=line).render().split("\n")
+    quoted, caret = text[1][4:], text[2][4:]
+    assert quoted.startswith("...") and quoted.endswith("...") and len(quoted) == 126
+    assert quoted[caret.index("^")] == "X"
+
+
+def test_classic_mac_line_ends_are_refused_not_read_as_one_comment(tmp_path):
+    p = tmp_path / "mac.fz"
+    p.write_bytes(b"# a comment\rsystem s: tsk 0\r  input x in [0, 1]\r")
+    for cmd in ("check", "compile"):
+        code, out = run(cmd, p)
+        assert code == 1 and f"{p}:1:12: error: a carriage return (CR) that ends no CRLF" in out
+
+
+def test_standard_input_is_read_as_files_are(tmp_path):
+    text = TSK.format(order=0, cons="5")
+    code, out = run("fmt", "-", input="\ufeff" + text)
+    assert code == 0 and out.startswith("system s: tsk 0"), out
+    code, out = run("eval", RULES / "flc2.fz", input="\ufeffD1,Dn,v1,vn,dD\n"
+                                                  "10,300,1,1,50\n")
+    assert code == 0 and out.startswith("alpha1,alphan"), out
+
+
+def test_the_crossing_check_finds_what_the_double_loop_finds():
+    import random
+
+    from fzc.sim import geometry as g
+
+    def brute(pts):
+        n = len(pts)
+        for i in range(n):
+            for j in range(i + 2, n):
+                if not (i == 0 and j == n - 1) and g._segments_touch(
+                        pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]):
+                    return i, j
+        return None
+
+    rng = random.Random(7)
+    found = 0
+    for _ in range(2000):
+        pts = [(float(rng.randint(0, 6)), float(rng.randint(0, 6)))
+               for _ in range(rng.randint(3, 12))]
+        assert g._first_crossing(pts) == brute(pts), pts
+        found += brute(pts) is not None
+    assert 200 < found < 1900  # both kinds well represented
+
+
+def test_a_polygon_of_many_points_loads_and_too_many_are_refused(tmp_path):
+    import math
+
+    def ring(n):
+        pts = ", ".join(f"[{50 + 20 * math.cos(2 * math.pi * k / n):.6f}, "
+                        f"{50 + 20 * math.sin(2 * math.pi * k / n):.6f}]" for k in range(n))
+        return ("[world]\nsize = [100, 100]\nmax_steps = 5\n[[obstacle]]\ntype = \"polygon\"\n"
+                f"points = [{pts}]\n[scenario]\ntarget = [95, 95]\nstarts = [[5, 5, 0]]\n")
+
+    w = tmp_path / "w.toml"
+    w.write_text(ring(5000))
+    code, out = run("sim", w, "--rules", RULES)
+    assert code == 0, out
+    w.write_text(ring(20001))
+    code, out = run("sim", w, "--rules", RULES)
+    assert code == 1 and "a polygon has at most 20000 points, got 20001" in out, out
+
+
+def test_a_long_condition_exports_and_a_far_too_long_one_is_located(tmp_path):
+    def rule_file(n):
+        terms = " or ".join(["x is a"] * n)
+        return (f"system s: tsk 0\n  input x in [0, 1]\n    a = gauss(0, 1)\n"
+                f"  output y in [0, 1]\n  rule 1: if {terms} then y = 1\n")
+
+    p = tmp_path / "long.fz"
+    p.write_text(rule_file(1500))
+    code, out = run("export", "--to", "fll", p)
+    assert code == 0 and out.count("x is a") == 1500
+    fll = tmp_path / "long.fll"
+    fll.write_text(out)
+    code, back = run("import", fll)
+    assert code == 0 and back.count("x is a") == 1500
+    p.write_text(rule_file(20000))
+    code, out = run("export", "--to", "fll", p)
+    assert code == 1 and f"{p}:5:3: error: a rule condition is too long to export" in out

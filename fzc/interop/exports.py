@@ -146,6 +146,46 @@ def plan(text: str, fmt: str, path: str = "<string>", system: Optional[str] = No
 def export_text(text: str, fmt: str, path: str = "<string>", system: Optional[str] = None,
                 lossy: bool = False) -> Exported:
     """`.fz` text as `fmt` ("fll", "fis" or "fcl") text (see the module doc)."""
+    from .model import room_to_nest
+
+    try:
+        with room_to_nest():
+            return _export_text(text, fmt, path, system, lossy)
+    except RecursionError:
+        raise _too_deep(text, path, system) from None
+
+
+def _too_deep(text: str, path: str, system: Optional[str]) -> FzError:
+    """The error for a condition too long to export, at the rule with the most terms."""
+    from ..module import load_text
+
+    import dataclasses
+
+    from .. import ir
+
+    def nodes(root):  # every IR node under root, without recursion
+        todo = [root]
+        while todo:
+            x = todo.pop()
+            yield x
+            for f in dataclasses.fields(x):
+                v = getattr(x, f.name)
+                for c in (v if isinstance(v, tuple) else (v,)):
+                    if dataclasses.is_dataclass(c) and not isinstance(c, type):
+                        todo.append(c)
+
+    smap = SourceMap(text, path)
+    rules = [x for x in nodes(load_text(text, path).system(system)) if isinstance(x, ir.Rule)]
+    worst = max(rules, key=lambda r: sum(1 for _ in nodes(r.condition)), default=None)
+    msg = "a rule condition is too long to export: the formats nest one level per term"
+    hint = "split the rule into several rules with the same consequent"
+    if worst is None:
+        return FzError(Diagnostic(msg, path, hint=hint))
+    return FzError(smap.diag(msg, worst.span, hint=hint))
+
+
+def _export_text(text: str, fmt: str, path: str, system: Optional[str],
+                 lossy: bool) -> Exported:
     fmt = fmt.lower()
     eng, dropped, smap = plan(text, fmt, path, system)
 

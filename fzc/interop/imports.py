@@ -168,6 +168,19 @@ def layout(text: str, notes: dict, alone: bool) -> str:
 
 def import_text(text: str, path: str = "<string>", fmt: Optional[str] = None) -> Imported:
     """Read a foreign file and give it as checked, formatted `.fz` text."""
+    from .model import room_to_nest
+
+    try:
+        with room_to_nest():
+            return _import_text(text, path, fmt)
+    except RecursionError:
+        lines = text.split("\n")
+        line = max(range(len(lines)), key=lambda k: len(lines[k])) + 1  # the longest
+        raise FzError(Diagnostic("a rule nests too deeply to import (one level per term)",
+                                 path, line, hint="split the rule into several rules")) from None
+
+
+def _import_text(text: str, path: str, fmt: Optional[str]) -> Imported:
     from ..module import load_text
 
     eng = read_engine(text, path, fmt)

@@ -16,9 +16,26 @@ in the foreign file that says it.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import sys
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple, Union
+
+# The formats' rule conditions are binary trees, so `a or b or ...` of n terms nests n
+# deep, and the readers and writers recurse: room for conditions of thousands of terms.
+DEPTH = 8000
+
+
+@contextlib.contextmanager
+def room_to_nest(depth: int = DEPTH):
+    """Python's recursion limit raised to `depth` inside the block, then put back."""
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, depth))
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(old)
 
 
 @dataclass(frozen=True)

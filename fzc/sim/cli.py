@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from ..cliutil import echo_diags, guarded, write_atomic
+from ..cliutil import echo_diags, guarded, refuse_overwrite, write_atomic
 from ..errors import Diagnostic, FzError
 from .world_check import APPROACHES, MAX_STEPS, with_approach
 
@@ -82,6 +82,8 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
 
     if seed is not None and seed < 0:
         raise FzError(Diagnostic(f"--seed must be >= 0, got {seed}", world))
+    refuse_overwrite(json_out, [world], "--json")
+    refuse_overwrite(plot_out, [world, json_out], "--plot")
     w = load_world(world, seed=seed)
     if robots is not None:
         w = w.with_robots(robots)
@@ -123,5 +125,6 @@ def plot(file, output):
 
     m = load(file)
     out = output or str(Path(file).with_suffix(".png"))
+    refuse_overwrite(out, [file])
     n = plot_memberships(m, out)
     click.echo(f"{out}: {n} panel{'s' * (n != 1)}")

@@ -86,12 +86,36 @@ def polygon_problem(pts: Sequence[Pt]) -> Optional[Tuple[int, str]]:
         if (cross(b[0] - a[0], b[1] - a[1], c[0] - b[0], c[1] - b[1]) == 0
                 and (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]) < 0):
             return i, f"the edges at point {i + 1} fold back on each other"
-    for i in range(n):
-        for j in range(i + 2, n):
-            if i == 0 and j == n - 1:
-                continue  # adjacent through the closing edge
+    hit = _first_crossing(pts)
+    if hit:
+        i, j = hit
+        return j, f"edges {i + 1} and {j + 1} cross (the polygon is not simple)"
+    return None
+
+
+def _first_crossing(pts: Sequence[Pt]) -> Optional[Tuple[int, int]]:
+    """The first pair (i, j), i < j, of non-adjacent edges that touch (edge k runs from
+    point k to point k + 1), in the order of a double loop over i then j. Edges whose
+    bounding boxes do not meet are passed over with numpy, a whole row at a time, so a
+    polygon of thousands of points takes a fraction of a second; only the few pairs
+    left get the exact test."""
+    import numpy as np
+
+    n = len(pts)
+    a = np.asarray(pts, dtype=float)
+    b = np.roll(a, -1, axis=0)
+    xlo, xhi = np.minimum(a[:, 0], b[:, 0]), np.maximum(a[:, 0], b[:, 0])
+    ylo, yhi = np.minimum(a[:, 1], b[:, 1]), np.maximum(a[:, 1], b[:, 1])
+    for i in range(n - 2):
+        j0 = i + 2
+        meet = ((xlo[j0:] <= xhi[i]) & (xhi[j0:] >= xlo[i])
+                & (ylo[j0:] <= yhi[i]) & (yhi[j0:] >= ylo[i]))
+        if i == 0:
+            meet[-1] = False  # edge n - 1 is adjacent through the closing edge
+        for j in np.flatnonzero(meet) + j0:
+            j = int(j)
             if _segments_touch(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]):
-                return j, f"edges {i + 1} and {j + 1} cross (the polygon is not simple)"
+                return i, j
     return None
 
 

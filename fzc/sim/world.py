@@ -158,7 +158,11 @@ def load_world(path, seed: Optional[int] = None) -> World:
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
-        raise FzError(Diagnostic(f"not UTF-8 text (byte {e.start})", str(path)))
+        good = data[:e.start].decode("utf-8", "replace")
+        line = good.count("\n") + 1
+        col = len(good) - (good.rfind("\n") + 1) + 1
+        raise FzError(Diagnostic(f"not UTF-8 text (byte 0x{data[e.start]:02x})", str(path),
+                                 line, col))
     return parse_world(text, str(path), seed)
 
 
@@ -171,11 +175,41 @@ def parse_world(text: str, path: str = "<string>", seed: Optional[int] = None) -
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise _syntax_error(e, path, src)
+        raise _syntax_error(e, path, src, text)
+    except RecursionError:
+        line = _deep_line(text)
+        raise FzError(Diagnostic("TOML: arrays or tables nest too deeply", path, line,
+                                 source_line=src.lines.line_text(line)))
     return replace(build(data, src, seed), path=path, text=text)
 
 
-def _syntax_error(e, path: str, src: Source) -> FzError:
+def _deep_line(text: str, depth: int = 100) -> int:
+    """The line where brackets (outside strings and comments, roughly) first nest
+    `depth` deep, else the last line."""
+    level, quote, n = 0, "", 1
+    comment = False
+    for ch in text:
+        if ch == "\n":
+            n += 1
+            comment = False
+        elif comment:
+            continue
+        elif quote:
+            quote = "" if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "#":
+            comment = True
+        elif ch in "[{":
+            level += 1
+            if level >= depth:
+                return n
+        elif ch in "]}":
+            level -= 1
+    return n
+
+
+def _syntax_error(e, path: str, src: Source, text: str) -> FzError:
     import re
 
     msg = str(e)
@@ -184,7 +218,10 @@ def _syntax_error(e, path: str, src: Source) -> FzError:
     if m:
         line, col = int(m.group(1)), int(m.group(2))
         msg = msg[:m.start()]
-    msg = re.sub(r"\s*\(at end of document\)\s*$", " at the end of the file", msg)
+    end = re.search(r"\s*\(at end of document\)\s*$", msg)
+    if end:
+        msg = msg[:end.start()] + " at the end of the file"
+        line = max(1, text.count("\n") + (0 if text.endswith("\n") else 1))
     return FzError(Diagnostic(f"TOML: {msg[:1].lower()}{msg[1:]}", path, line, col,
                               source_line=src.lines.line_text(line) if line else None))
 

@@ -19,6 +19,7 @@ from .world import Clutter, Lidar, Motion, Obstacle, Robot, Scenario, World
 
 MAX_STEPS = 1_000_000  # the per-step tables (targets, motions, noise) are built up front
 MAX_CLUTTER, MAX_VERTICES, MAX_RAYS = 10_000, 64, 4096
+MAX_POLYGON_POINTS = 20_000  # a drawn polygon's: checking it is simple grows as the square
 _TOP = ("world", "robot", "lidar", "obstacle", "generate", "scenario")
 APPROACHES = ("point", "lanes")  # [scenario] approach
 _OBSTACLE_KEYS = ("type", "points", "center", "radius", "a", "b", "velocity", "waypoints",
@@ -140,6 +141,10 @@ def _obstacle(t: Table) -> Obstacle:
     motion = _motion(t)
     if kind == "polygon":
         pts = t.points("points", 2, 3)
+        if len(pts) > MAX_POLYGON_POINTS:
+            raise t.fail("points", f"a polygon has at most {MAX_POLYGON_POINTS} points, "
+                                   f"got {len(pts)}",
+                         hint="simplify the outline, or split it into several polygons")
         problem = geo.polygon_problem(pts)
         if problem:
             where, msg = problem

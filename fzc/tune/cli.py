@@ -22,7 +22,7 @@ from pathlib import Path
 
 import click
 
-from ..cliutil import echo_diags, guarded
+from ..cliutil import echo_diags, guarded, same_file
 from ..errors import Diagnostic, FzError
 
 MAX_POP = 100_000  # as fzc/tune/run.py (not imported here: it pulls in numpy)
@@ -70,13 +70,6 @@ def _phase_warnings(phase: str, worlds) -> list:
                     "spread) is 0 and the phase chooses by f6 (the arrival time) alone",
                     w.path, severity="warning"))
     return out
-
-
-def _same_file(a: str, b: str) -> bool:
-    try:
-        return Path(a).resolve() == Path(b).resolve()
-    except OSError:
-        return False
 
 
 def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, front_dir,
@@ -180,7 +173,7 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
     if rules_dir and not Path(rules_dir).is_dir():
         raise FzError(Diagnostic("no such folder (--rules)", rules_dir))
     out = out or default_out(rules_file)
-    if _same_file(out, rules_file):
+    if same_file(out, rules_file):
         raise FzError(Diagnostic("--out would overwrite the file being tuned", out))
     checkpoint = checkpoint or default_checkpoint(out)
     for f in (out, checkpoint):  # --out results/flc2.fz makes results/, as a user expects

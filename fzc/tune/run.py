@@ -152,6 +152,24 @@ def history_csv(problem, rows: Sequence[Dict]) -> str:
     return buf.getvalue()
 
 
+def _checked_history(problem, rows) -> List[Dict]:
+    """A checkpoint's history rows, each the table history_row makes (iteration k+1
+    in row k), or ValueError."""
+    if not isinstance(rows, list):
+        raise ValueError("its history is not a list")
+    cols = history_columns(problem)
+    for k, r in enumerate(rows):
+        if not isinstance(r, dict) or sorted(r) != sorted(cols):
+            raise ValueError(f"history row {k + 1} is not a row of {', '.join(cols)}")
+        for c in cols:
+            v = r[c]
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ValueError(f"history row {k + 1}: {c} {v!r} is not a number")
+        if r["iteration"] != k + 1:
+            raise ValueError(f"history row {k + 1} is iteration {r['iteration']!r}")
+    return list(rows)
+
+
 # ---------------------------------------------------------------- the loop
 
 
@@ -206,8 +224,10 @@ def tune(problem, cfg: RunConfig, evaluate: Optional[Callable] = None,
             raise FzError("--resume needs a checkpoint file")
         state = ckpt.load(checkpoint, fp)
         try:
+            if not isinstance(state, dict):
+                raise ValueError("its state is not a table")
             opt.load_state_dict(state["algorithm"])
-            history = list(state["history"])
+            history = _checked_history(problem, state["history"])
             done = state["iteration"]
             if isinstance(done, bool) or not isinstance(done, int) or done < 0:
                 raise ValueError(f"iteration {done!r} is not a whole number >= 0")
@@ -216,8 +236,9 @@ def tune(problem, cfg: RunConfig, evaluate: Optional[Callable] = None,
                                  f"algorithm at iteration {getattr(opt, 'iteration', done)}")
         except FzError:
             raise
-        except (KeyError, TypeError, ValueError) as e:
-            raise FzError(Diagnostic(f"damaged checkpoint: {e}", str(checkpoint)))
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as e:
+            what = f"no {e}" if isinstance(e, KeyError) else str(e)
+            raise FzError(Diagnostic(f"damaged checkpoint: {what}", str(checkpoint)))
         if done > cfg.iters:
             raise FzError(Diagnostic(f"the checkpoint is at iteration {done}, past --iters "
                                      f"{cfg.iters}: resume with --iters {done} or more",
@@ -385,12 +406,12 @@ def plot_front(problem, F, chosen: int, path: str, title: str) -> None:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
+    buf = io.BytesIO()  # written atomically, as every file fzc writes
     try:
-        fig.savefig(path, metadata={"Software": None})
-    except OSError as e:
-        raise FzError(Diagnostic(f"cannot write: {e.strerror or e}", str(path)))
+        fig.savefig(buf, format="png", metadata={"Software": None})
     finally:
         plt.close(fig)
+    _write(path, buf.getvalue())
 
 
 def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
