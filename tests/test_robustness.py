@@ -419,3 +419,23 @@ def test_a_long_condition_exports_and_a_far_too_long_one_is_located(tmp_path):
     p.write_text(rule_file(20000))
     code, out = run("export", "--to", "fll", p)
     assert code == 1 and f"{p}:5:3: error: a rule condition is too long to export" in out
+
+
+def test_a_condition_of_a_thousand_terms_compiles_to_the_reference():
+    """numpy.minimum / maximum in the kernels are one select each (prelude._nmin,
+    _nmax): as ternaries, 1000 `or` terms gave numba so many basic blocks that its SSA
+    pass ran out of recursion, and 2000 ate more than 8 GB."""
+    import numpy as np
+
+    from fzc.compile.reference import evaluate
+    from fzc.module import load_text
+
+    sets = "".join(f"    a{k} = gauss({k / 4}, 0.1)\n" for k in range(5))
+    terms = " or ".join(f"x is a{k % 5}" for k in range(1000))
+    m = load_text(f"system s: tsk 0\n  input x in [0, 1]\n{sets}  output y in [0, 1]\n"
+                  f"  rule 1: if {terms} then y = 0.25\n"
+                  f"  rule 2: if x is not a2 and x is not a3 then y = 0.75\n", "long.fz")
+    X = np.linspace(0.0, 1.0, 101)[:, None]
+    got = m.compile().batch(X)
+    np.testing.assert_allclose(got, evaluate(m.systems[0], X), rtol=1e-12)  # exps: ulps
+    assert 0.25 <= got.min() < got.max() <= 0.75 and np.ptp(got) > 0.1

@@ -61,6 +61,31 @@ def _fma(typingctx, a, b, c):
     return a(a, a, a), codegen
 
 
+def _select_by(op):
+    """An intrinsic for numpy.minimum (op "<") or numpy.maximum (">") of two numbers:
+    x if x op y or x is NaN, else y, as one fcmp-fcmp-select. Written as a ternary the
+    generated kernels gave numba two basic blocks each, and a rule condition of a
+    thousand terms so many blocks that numba's SSA pass ran out of recursion (and a
+    few thousand out of memory); a select is no block at all."""
+    def typer(typingctx, x, y):
+        if not all(isinstance(v, (types.Float, types.Integer)) for v in (x, y)):
+            return None
+        floats = [v for v in (x, y) if isinstance(v, types.Float)]
+        t = max(floats, key=lambda v: v.bitwidth) if floats else types.float64
+
+        def codegen(context, builder, signature, args):
+            a = context.cast(builder, args[0], signature.args[0], t)
+            b = context.cast(builder, args[1], signature.args[1], t)
+            take = builder.or_(builder.fcmp_ordered(op, a, b), builder.fcmp_unordered("uno", a, a))
+            return builder.select(take, a, b)
+        return t(x, y), codegen
+    return typer
+
+
+_nmin = intrinsic(_select_by("<"))
+_nmax = intrinsic(_select_by(">"))
+
+
 _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01
 _LN2_LO = 1.90821492927058770002e-10

@@ -56,14 +56,13 @@ class Body:
 # ---------------------------------------------------------------- NaN-aware min/max
 
 def np_min(b: Body, x: str, y: str) -> str:
-    """numpy.minimum: NaN when either is NaN."""
-    x, y = b.name(x), b.name(y)
-    return f"({x} if ({x} < {y} or {x} != {x}) else {y})"
+    """numpy.minimum: NaN when either is NaN (x if x < y or x is NaN, else y; one
+    select, prelude._nmin)."""
+    return f"_nmin({x}, {y})"
 
 
 def np_max(b: Body, x: str, y: str) -> str:
-    x, y = b.name(x), b.name(y)
-    return f"({x} if ({x} > {y} or {x} != {x}) else {y})"
+    return f"_nmax({x}, {y})"
 
 
 def _nan2(b: Body, x: str, y: str, expr: str) -> str:
