@@ -576,7 +576,7 @@ def test_norms_and_hedges_are_the_reference_formulas():
     """Every norm and hedge template, on a grid of degrees with 0, 1, 1/2 and NaN,
     against ref_ops (one generated module: one compile)."""
     lines = ["import math", "import numpy as np", "from numba import njit",
-             "from fzc.compile.prelude import _nmin, _nmax", ""]
+             "from fzc.compile.prelude import _nmin, _nmax, _sel", ""]
     names = []
     for kind, table in (("and", ref_ops.AND_NORMS), ("or", ref_ops.OR_NORMS)):
         for name in table:

@@ -86,6 +86,24 @@ _nmin = intrinsic(_select_by("<"))
 _nmax = intrinsic(_select_by(">"))
 
 
+@intrinsic
+def _sel(typingctx, c, x, y):
+    """x if c else y, both already computed, as one select (no basic blocks for numba,
+    see _select_by): for choices between cheap values that are safe to compute either
+    way (the kernels run with numpy's error model: 1 / 0 is inf, not an error)."""
+    if not isinstance(c, types.Boolean) or not all(
+            isinstance(v, (types.Float, types.Integer)) for v in (x, y)):
+        return None
+    floats = [v for v in (x, y) if isinstance(v, types.Float)]
+    t = max(floats, key=lambda v: v.bitwidth) if floats else types.float64
+
+    def codegen(context, builder, signature, args):
+        a = context.cast(builder, args[1], signature.args[1], t)
+        b = context.cast(builder, args[2], signature.args[2], t)
+        return builder.select(args[0], a, b)
+    return t(c, x, y), codegen
+
+
 _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01
 _LN2_LO = 1.90821492927058770002e-10

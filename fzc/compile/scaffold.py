@@ -19,7 +19,7 @@ def float_text(v: float) -> str:
 
 
 _PRELUDE = Path(__file__).parent / "prelude.py"
-_HELPERS = ("_fma", "_nmin", "_nmax", "pexp64", "pexp32", "interp", "sort_points", "agg_flags",
+_HELPERS = ("_fma", "_nmin", "_nmax", "_sel", "pexp64", "pexp32", "interp", "sort_points", "agg_flags",
             "defuzz_centroid", "defuzz_bisector", "defuzz_maxima")
 
 

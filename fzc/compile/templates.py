@@ -356,10 +356,10 @@ def prep_scales(kind: str, b: Body, P: Sequence[str], big: str) -> List[str]:
     centre and past any exp underflow everywhere else, as the limit says."""
     c = b.c
 
-    def pair(w: str, num: str) -> List[str]:
+    def pair(w: str, num: str) -> List[str]:  # selects, not ternaries (prelude._sel)
         wa = b.tmp(f"abs({w})")
-        return [f"({num} / {wa} if {wa} != {c(0.0)} else {big})",
-                f"({c(1.0)} if {wa} != {c(0.0)} else {big})"]
+        return [f"_sel({wa} != {c(0.0)}, {num} / {wa}, {big})",
+                f"_sel({wa} != {c(0.0)}, {c(1.0)}, {big})"]
 
     sqrt2 = c(1.4142135623730951)
     if kind == "gauss":
