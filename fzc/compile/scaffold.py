@@ -19,8 +19,8 @@ def float_text(v: float) -> str:
 
 
 _PRELUDE = Path(__file__).parent / "prelude.py"
-_HELPERS = ("_fma", "_nmin", "_nmax", "_sel", "pexp64", "pexp32", "interp", "sort_points", "agg_flags",
-            "defuzz_centroid", "defuzz_bisector", "defuzz_maxima")
+_HELPERS = ("_fma", "_nmin", "_nmax", "_sel", "pexp64", "pexp32", "interp", "sort_points",
+            "agg_flags", "defuzz_centroid", "defuzz_bisector", "defuzz_maxima")
 
 
 def prelude_text() -> str:
