@@ -108,10 +108,15 @@ def write_atomic(path: Path, data: Union[str, bytes]) -> None:
         raise OSError(e.errno, e.strerror, str(given)) from None
 
 
-def _write_stream(path: Path, data: Union[str, bytes]) -> None:
-    mode = {"mode": "wb"} if isinstance(data, bytes) else {
+def _mode(data: Union[str, bytes]) -> dict:
+    """open()'s arguments for writing data as given: bytes raw, text as UTF-8 with its
+    line ends untouched."""
+    return {"mode": "wb"} if isinstance(data, bytes) else {
         "mode": "w", "encoding": "utf-8", "newline": ""}
-    with open(path, **mode) as fh:
+
+
+def _write_stream(path: Path, data: Union[str, bytes]) -> None:
+    with open(path, **_mode(data)) as fh:
         fh.write(data)
 
 
@@ -141,9 +146,7 @@ def refuse_overwrite(output, inputs, option: str = "-o") -> None:
 def _write_atomic(path: Path, data: Union[str, bytes]) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
     try:
-        mode = {"mode": "wb"} if isinstance(data, bytes) else {
-            "mode": "w", "encoding": "utf-8", "newline": ""}
-        with os.fdopen(fd, **mode) as fh:
+        with os.fdopen(fd, **_mode(data)) as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())

@@ -322,7 +322,8 @@ def test_an_output_that_is_an_input_is_refused(tmp_path):
 @pytest.mark.parametrize("data, shown", [
     (b"[scenario]\ntarget = [100, 100]\nstarts = [[10, 10, 0],\n",
      ":3: error: TOML: invalid value at the end of the file"),
-    (b"[scenario]\ntarget = [100, 100] # caf\xe9\n", ":2:26: error: not UTF-8 text (byte 0xe9)"),
+    (b"[scenario]\ntarget = [100, 100] # caf\xe9\n",
+     ":2:26: error: this file is not UTF-8 text (byte 0xe9)"),
     (b"[scenario]\ntarget = [100, 100]\nx = " + b"[" * 3000 + b"]" * 3000 + b"\n",
      ":3: error: TOML: arrays or tables nest too deeply"),
 ])

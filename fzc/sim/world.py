@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Optional, Tuple
 
 from ..errors import Diagnostic, FzError
+from ..parse import decode
 from .reader import Source
 
 Point = Tuple[float, float]
@@ -155,15 +156,7 @@ def load_world(path, seed: Optional[int] = None) -> World:
         data = p.read_bytes()
     except OSError as e:
         raise FzError(Diagnostic(f"cannot read: {e.strerror or e}", str(path)))
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        good = data[:e.start].decode("utf-8", "replace")
-        line = good.count("\n") + 1
-        col = len(good) - (good.rfind("\n") + 1) + 1
-        raise FzError(Diagnostic(f"not UTF-8 text (byte 0x{data[e.start]:02x})", str(path),
-                                 line, col))
-    return parse_world(text, str(path), seed)
+    return parse_world(decode(data, str(path)), str(path), seed)  # UTF-8, as .fz files
 
 
 def parse_world(text: str, path: str = "<string>", seed: Optional[int] = None) -> World:
