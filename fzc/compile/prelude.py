@@ -61,6 +61,15 @@ def _fma(typingctx, a, b, c):
     return a(a, a, a), codegen
 
 
+def _common_float(*vs):
+    """The float type two numbers are chosen between in (the wider float of them,
+    float64 for two integers), or None when one is not a number."""
+    if not all(isinstance(v, (types.Float, types.Integer)) for v in vs):
+        return None
+    floats = [v for v in vs if isinstance(v, types.Float)]
+    return max(floats, key=lambda v: v.bitwidth) if floats else types.float64
+
+
 def _select_by(op):
     """An intrinsic for numpy.minimum (op "<") or numpy.maximum (">") of two numbers:
     x if x op y or x is NaN, else y, as one fcmp-fcmp-select. Written as a ternary the
@@ -68,10 +77,9 @@ def _select_by(op):
     thousand terms so many blocks that numba's SSA pass ran out of recursion (and a
     few thousand out of memory); a select is no block at all."""
     def typer(typingctx, x, y):
-        if not all(isinstance(v, (types.Float, types.Integer)) for v in (x, y)):
+        t = _common_float(x, y)
+        if t is None:
             return None
-        floats = [v for v in (x, y) if isinstance(v, types.Float)]
-        t = max(floats, key=lambda v: v.bitwidth) if floats else types.float64
 
         def codegen(context, builder, signature, args):
             a = context.cast(builder, args[0], signature.args[0], t)
@@ -91,11 +99,9 @@ def _sel(typingctx, c, x, y):
     """x if c else y, both already computed, as one select (no basic blocks for numba,
     see _select_by): for choices between cheap values that are safe to compute either
     way (the kernels run with numpy's error model: 1 / 0 is inf, not an error)."""
-    if not isinstance(c, types.Boolean) or not all(
-            isinstance(v, (types.Float, types.Integer)) for v in (x, y)):
+    t = _common_float(x, y)
+    if not isinstance(c, types.Boolean) or t is None:
         return None
-    floats = [v for v in (x, y) if isinstance(v, types.Float)]
-    t = max(floats, key=lambda v: v.bitwidth) if floats else types.float64
 
     def codegen(context, builder, signature, args):
         a = context.cast(builder, args[1], signature.args[1], t)
