@@ -7,7 +7,8 @@
     python benchmarks/teams.py DIR --no-see-robots --give-way 3   # ... slowing for each other
     python benchmarks/teams.py DIR --lane-hold 9      # along lanes, waiting for the team
     python benchmarks/teams.py DIR --only dev --lane-hold 9   # on the 20 development maps
-    python benchmarks/teams.py DIR --lane-hold 9 --escape-after 200   # as the report's
+    python benchmarks/teams.py DIR --lane-hold 9 --escape-after 200 --slow-within 8
+                                                      # as the report's "held" groups
 
 Each folder holds flc1_avoid.fz, flc1_select.fz and flc2.fz. The cases are the 17
 teams docs/tuning.md ("Training for teams") reports: the three validation maps of
@@ -37,10 +38,10 @@ DEV_OFFSETS = (1000, 2000, 3000, 4000)  # seeds of the development maps: unseen 
 
 
 def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_hold=0.0,
-          escape_after=0, lane_wait=None):
+          escape_after=0, lane_wait=None, slow_within=0.0):
     """(label, world, Options) for each team (see_robots: [lidar] see_robots;
-    give_way, escape_after: the episode options; lane_hold: along lanes, waiting that
-    far out; lane_wait: the hold's limit, None for the world's)."""
+    give_way, escape_after, slow_within: the episode options; lane_hold: along lanes,
+    waiting that far out; lane_wait: the hold's limit, None for the world's)."""
     from dataclasses import replace
 
     from fzc.sim.world_check import with_approach
@@ -52,7 +53,8 @@ def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_h
             w = with_approach(w, "lanes", lane_hold)
             if lane_wait is not None:
                 w = replace(w, scenario=replace(w.scenario, lane_wait=lane_wait))
-        out.append((label, w, replace(o, give_way=give_way, escape_after=escape_after)))
+        out.append((label, w, replace(o, give_way=give_way, escape_after=escape_after,
+                                      slow_within=slow_within)))
     return out
 
 
@@ -116,6 +118,9 @@ def main(argv=None) -> int:
                     help="with --lane-hold: lane_wait = N (0: no limit but the deadline)")
     ap.add_argument("--escape-after", type=int, default=0, metavar="N",
                     help="Options(escape_after=N): a stalled robot swaps sides or turns back")
+    ap.add_argument("--slow-within", type=float, default=0.0, metavar="M",
+                    help="Options(slow_within=M): avoiding with something within M m ahead, "
+                         "at most v0")
     args = ap.parse_args(argv)
     only = tuple(g for g in args.only.split(",") if g)
     from fzc.errors import FzError
@@ -123,7 +128,7 @@ def main(argv=None) -> int:
     try:
         team_cases = cases(only, see_robots=not args.no_see_robots, give_way=args.give_way,
                            lane_hold=args.lane_hold, escape_after=args.escape_after,
-                           lane_wait=args.lane_wait)
+                           lane_wait=args.lane_wait, slow_within=args.slow_within)
     except FzError as e:
         print(e, file=sys.stderr)
         return 1

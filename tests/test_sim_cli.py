@@ -204,6 +204,34 @@ def test_give_way_reaches_the_episode(tmp_path):
     assert bad.exit_code == 2 and "Traceback" not in bad.output
 
 
+def test_slow_within_reaches_the_episode(tmp_path):
+    """Six robots, FLC2 on, a disc across their way: with --slow-within 10 the header
+    says so and no step in avoidance with the disc within 10 m ahead is above v0."""
+    p = tmp_path / "disc.toml"
+    starts = [[20 + 25 * k, 20 + 10 * (k % 2), 0.785] for k in range(6)]
+    p.write_text("[world]\nsize = [300, 300]\nmax_steps = 1500\n"
+                 '[[obstacle]]\ntype = "circle"\ncenter = [140, 140]\nradius = 20\n'
+                 f"[scenario]\ntarget = [250, 250]\nstarts = {starts}\n")
+    out = tmp_path / "disc.json"
+    args = [str(p), "--rules", str(RULES), "--json", str(out)]
+
+    def fast_near(extra):
+        r = CliRunner().invoke(sim, args + extra)
+        assert r.exit_code == 0, r.output
+        n = 0
+        for rob in json.loads(out.read_text())["robots"]:
+            for L, v, b in zip(rob["lidar"], rob["speed"], rob["behaviour"]):
+                n += b != "seek" and min(L[2:5]) < 10.0 and v > 1.0
+        return r.output, n
+
+    plain, n = fast_near([])
+    assert "avoiding at v0" not in plain and n > 0
+    slow, n = fast_near(["--slow-within", "10"])
+    assert "avoiding at v0 within 10 m" in slow and n == 0
+    bad = CliRunner().invoke(sim, args + ["--slow-within", "-1"])
+    assert bad.exit_code == 2 and "Traceback" not in bad.output
+
+
 def test_escape_after_is_bounded(small):
     r = run(small, "--escape-after", "99999999999999999999999")
     assert r.exit_code == 2 and "0<=x<=1000000" in r.output

@@ -381,3 +381,47 @@ def test_give_way_options_are_checked(ctl, bad):
 
     with pytest.raises(FzError, match="give_way"):
         run_episode(world(), ctl, Options(**bad))
+
+
+def _two_discs_world():
+    """Six robots in a line, FLC2 on, two discs between them and the target."""
+    starts = [[20 + 25 * k, 20 + 10 * (k % 2), 0.785] for k in range(6)]
+    disc = '[[obstacle]]\ntype = "circle"\ncenter = [{}, {}]\nradius = {}\n'
+    return parse_world("[world]\nsize = [300, 300]\nmax_steps = 1500\n"
+                       + disc.format(140, 140, 20) + disc.format(190, 120, 12)
+                       + f"[scenario]\ntarget = [250, 250]\nstarts = {starts}\n", "w.toml")
+
+
+def test_slow_within_avoids_at_v0_near_something_ahead(ctl):
+    """slow_within: FLC2 runs robots above v0 while they avoid the discs; with 10 m,
+    no robot that avoids with something within 10 m in its three middle sectors goes
+    faster than v0 (1 m/s), and the rest of the time it keeps FLC2's speeds."""
+    from fzc.sim.episode import B_SEEK
+
+    w = _two_discs_world()
+
+    def steps(opts):
+        res = run_episode(w, ctl, opts, record=True)
+        assert res.all_arrived and not any(r.collisions for r in res.robots)
+        near, fast = 0, 0
+        for r in res.robots:
+            m = r.lidar.shape[1] // 2
+            close = (r.behaviour != B_SEEK) & (r.lidar[:, m - 1:m + 2].min(axis=1) < 10.0)
+            near += close.sum()
+            fast += (close & (r.speed > 1.0)).sum()
+            if opts.slow_within:
+                assert np.any(r.speed[~close] > 1.0)  # FLC2 still sets the speed elsewhere
+        return near, fast
+
+    near, fast = steps(Options())
+    assert near > 0 and fast > 0.5 * near  # the paper's stack: mostly above v0 there
+    near, fast = steps(Options(slow_within=10.0))
+    assert near > 0 and fast == 0
+
+
+@pytest.mark.parametrize("bad", [-1.0, math.nan])
+def test_slow_within_is_a_distance(ctl, bad):
+    from fzc.errors import FzError
+
+    with pytest.raises(FzError, match=r"slow_within is a distance >= 0 \(0: off\)"):
+        run_episode(world(), ctl, Options(slow_within=bad))

@@ -149,14 +149,17 @@ def _release_run(D_of, steps, wait, waiting_from=0, deadline=10 ** 9):
     active = np.ones(2, bool)
     waiting = np.zeros(2, bool)
     best = np.full(2, np.inf)
-    released, first, gain = False, -1, -1
+    released, first, gain, arrive = False, -1, -1, 0.0
     for t in range(steps):
         X[0] = 9.0 if t >= waiting_from else 20.0
         D = np.array([np.hypot(X[0], Y[0]), D_of(t)])
-        released, first, gain, far = f(t, X, Y, np.zeros(2), D, phi, inb, active, waiting,
-                                       released, first, gain, best, 0.0, 0.0, 9.0, wait, 5.0,
-                                       deadline)
+        released, first, gain, arrive = f(t, X, Y, np.zeros(2), D, phi, inb, active, waiting,
+                                          released, first, gain, best, arrive, 0.0, 0.0, 9.0,
+                                          wait, 5.0, deadline, 0.5)
         if released:
+            # those that went in are to cross the arrival circle together: the
+            # farthest's 4 m left at v0, 0.5 m a step
+            assert arrive == t + 8.0
             return t
     return None
 
@@ -219,7 +222,7 @@ def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
     f = episode._hold_speed.py_func
 
     def speed(x, y, h, inbound=True, **kw):
-        a = dict(d=0.0, phi=0.0, inbound=inbound, waiting=False, released=False, far=0.0,
+        a = dict(d=0.0, phi=0.0, inbound=inbound, waiting=False, released=False, left=0.0,
                  hold=9.0, edge=episode._hold_edge.py_func(9.0, 12.0, 0.5), tx=0.0,
                  ty=0.0, d_miss=5.0, v0=1.0, dt=0.5, max_turn=0.1)
         a.update(kw)
@@ -242,10 +245,13 @@ def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
     # ... but no further out than halfway to the lane ring it goes round on
     assert episode._hold_edge.py_func(11.0, 12.0, 0.5) == 11.5
     assert speed(9.0, 0.0, math.pi, waiting=True) == 0.0
-    # once the team goes in: v0 times the distance left over the farthest's
-    go = dict(released=True, waiting=True, far=4.0, d=7.0)
-    assert speed(7.0, 0.0, math.pi, **go) == pytest.approx(0.5)
-    assert f(0.7, 7.0, 0.0, math.pi, 0.0, 7.0, 0.0, True, False, True, 4.0, 9.0, 10.0, 0.0,
+    # once the team goes in: its distance left over the steps to the team's arrival
+    # step, at most 1.5 v0
+    go = dict(released=True, waiting=True, left=8.0, d=7.0)
+    assert speed(7.0, 0.0, math.pi, **go) == pytest.approx(0.5)  # 2 m in 8 steps
+    assert speed(7.0, 0.0, math.pi, **dict(go, left=2.0)) == 1.5  # late: as fast as it goes
+    assert speed(7.0, 0.0, math.pi, **dict(go, left=-1.0)) == 1.5
+    assert f(0.7, 7.0, 0.0, math.pi, 0.0, 7.0, 0.0, True, False, True, 8.0, 9.0, 10.0, 0.0,
              0.0, 5.0, 1.0, 0.5, 0.1) == 0.7  # one that was not waiting goes on as it was
 
 

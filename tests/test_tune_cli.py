@@ -391,7 +391,12 @@ def test_episode_options_are_checked():
              "--give-way means nothing in phase avoid"),
             (["--phase", "select", "--give-way", "-1"], 2, "Invalid value for '--give-way'"),
             (["--phase", "select", "--escape-after", "2.5"], 2,
-             "Invalid value for '--escape-after'")):
+             "Invalid value for '--escape-after'"),
+            (["--phase", "select", "--slow-within", "8"], 1,
+             "--slow-within means nothing in phase select (FLC2 is off there: every robot "
+             "moves at v0): it goes with phase coordinate"),
+            (["--phase", "coordinate", "--slow-within", "-1"], 2,
+             "Invalid value for '--slow-within'")):
         phase = extra[1]
         argv = ["tune", str(RULES / FILES[phase]), "--world", str(WORLDS / WORLD[phase]),
                 "--rules", str(RULES), "--pop", "4", "--iters", "1", *extra]

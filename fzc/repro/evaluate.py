@@ -21,7 +21,8 @@
   of the unseen maps once more unseen by each other, each along its own lane
   and waiting 9 m out (`HOLD`) until the team is there (`[scenario] approach =
   "lanes"`, `lane_hold`; docs/worlds.md, "Waiting for the team"), with
-  `escape_after` = `ESCAPE` (200 steps) against seek-avoid loops: groups
+  `escape_after` = `ESCAPE` (200 steps) against seek-avoid loops and
+  `slow_within` = `SLOW` (8 m: avoiding at v0, the speed FLC1 trains at): groups
   "teams_held", "noise_held", "unseen_held"; and the same without noise with
   the robots seeing each other (fzc's default): "teams_held_seen",
   "unseen_held_seen".
@@ -59,6 +60,7 @@ class Plan:
 
 HOLD = 9.0  # m: lane_hold of the "held" groups (inside the default 12 m lane ring)
 ESCAPE = 200  # steps: their escape_after (chosen on the development maps, docs/tuning.md)
+SLOW = 8.0  # m: their slow_within (chosen on the development maps, docs/tuning.md)
 
 
 def summary(res, world=None) -> Dict:
@@ -225,6 +227,7 @@ class Case:
     result: object = None  # EpisodeResult (records), not serialised
     world_obj: object = None
     escape_after: int = 0  # the episode option (the "held" groups: ESCAPE)
+    slow_within: float = 0.0  # ... and this one (the "held" groups: SLOW)
 
     def to_dict(self) -> Dict:
         return {"group": self.group, "world": self.world, "label": self.label,
@@ -233,7 +236,7 @@ class Case:
                 "see_robots": self.world_obj is None or self.world_obj.lidar.see_robots,
                 "lane_hold": 0.0 if self.world_obj is None else
                 self.world_obj.scenario.lane_hold,
-                "escape_after": self.escape_after,
+                "escape_after": self.escape_after, "slow_within": self.slow_within,
                 **self.stats}
 
 
@@ -245,12 +248,13 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
     t0 = time.perf_counter()
     worlds_dir = Path(worlds_dir)
     ctl = Controllers.from_dir(trained_dir)
+    held = Options(escape_after=ESCAPE, slow_within=SLOW)  # the episode options of "*_held*"
     cases: List[Case] = []
 
     def add(group, wname, w, label, ctl_, opts, rules, noise=0.0):
         res = _run(w, ctl_, opts)
         c = Case(group, wname, label, w.n_robots, noise, opts.switch, opts.coordination, rules,
-                 summary(res, w), res, w, opts.escape_after)
+                 summary(res, w), res, w, opts.escape_after, opts.slow_within)
         cases.append(c)
         s = c.stats
         log(f"  {group:8s} {wname:9s} {label:24s} arrived {s['arrived']}/{s['robots']}, "
@@ -291,7 +295,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
                                    hold=HOLD)
                         add(("noise_held" if sigma else "teams_held") + ("_seen" if see else ""),
                             wname, w, f"{n} robots" + (f", sigma {sigma:g} m" if sigma else ""),
-                            ctl, Options(escape_after=ESCAPE), "trained", sigma)
+                            ctl, held, "trained", sigma)
     if plan.baseline:
         base = Controllers.from_dir(baseline_dir)
         for wname, p in tests:
@@ -324,7 +328,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
                 for n in plan.teams:
                     add("unseen_held" + ("_seen" if see else ""), name,
                         _world(text, path, robots=n, max_steps=ms, see_robots=see, hold=HOLD),
-                        f"{n} robots", ctl, Options(escape_after=ESCAPE), "trained")
+                        f"{n} robots", ctl, held, "trained")
         if plan.baseline:  # the hand-set rules/ on the same maps, for comparison
             for n in plan.teams:
                 add("baseline_unseen", name, _world(text, path, robots=n, max_steps=ms),

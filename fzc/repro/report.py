@@ -250,8 +250,10 @@ def _held_target(results: Dict, group: str, what: str) -> List[Dict]:
     sensing = ("seeing each other (fzc's default)" if cases[0].get("see_robots")
                else "unseen by each other")
     esc = cases[0].get("escape_after") or 0
+    slow = cases[0].get("slow_within") or 0.0
     model = HELD_MODEL.format(sensing=sensing, hold=hold,
-                              escape=f", `--escape-after {esc}`" if esc else "")
+                              escape=(f", `--escape-after {esc}`" if esc else "")
+                              + (f", `--slow-within {slow:g}`" if slow else ""))
     return [_team_target(cases, f"{what}, {model}: arrival, no collisions, spread <= 1 step",
                          f", {sum(c['robot_contacts'] for c in cases)} robot contacts in all")]
 
@@ -616,8 +618,8 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
           "the target (`[scenario] approach = \"lanes\"`) and waiting in it "
           f"{hold:g} m out until the whole team waits there (`lane_hold = {hold:g}`; or "
           "until none of the rest has come nearer for `lane_wait`, 300 steps). Then they "
-          "go in together, each at v0 times its "
-          "distance left over the farthest one's. This is fzc's, not the paper's: whatever "
+          "go in together, each timed to cross the arrival circle when the farthest one "
+          "would at v0. This is fzc's, not the paper's: whatever "
           "the team lost on the way it waits out at the lanes, and the last metres are "
           "timed by that rendezvous rather than by FLC2 (docs/worlds.md, \"Waiting for "
           "the team\"; measurements in docs/tuning.md). FLC2 still sets the speeds on the "
@@ -625,7 +627,11 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
           "seek-avoid loops (`escape_after`"
           + (f", {held[0].get('escape_after')} steps" if held[0].get("escape_after") else "")
           + ": a robot no nearer the target for that long swaps its avoidance side), so "
-          "that fewer are trapped on the way. Robot contacts are still counted; they are "
+          "that fewer are trapped on the way"
+          + (f", and a robot avoiding with something within {held[0]['slow_within']:g} m "
+             "ahead moves at no more than v0, the speed its avoidance controller was "
+             "trained at (`slow_within`)" if held[0].get("slow_within") else "")
+          + ". Robot contacts are still counted; they are "
           "the overlaps of robots that drive through each other on the way in.")
         a("")
         L.extend(_case_table(held))

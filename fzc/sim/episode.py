@@ -23,7 +23,8 @@ One step, all robots seeing the poses of the step's start:
      avoid (the avoidance controller's heading change, degrees -> radians;
      with the fuzzy selector and escape_after, on the mirrored scan with the
      turn negated while the robot's side is swapped); its speed alpha_i v0
-     (FLC2) or v0, and 0.5 v0 while it gives way (give_way) to a robot ahead;
+     (FLC2) or v0, and 0.5 v0 while it gives way (give_way) to a robot ahead,
+     and at most v0 while it avoids with something within slow_within ahead;
      with [scenario] lane_hold, bounded by the hold (`_hold_speed`): off its lane
      never within a diameter of the hold circle, in it onto its hold point, 0 while it waits
      there for the team, and once the team goes in (`_release`) timed so that
@@ -115,11 +116,17 @@ def _escape(d, best, stall, side, back, i, after, margin, b, Li, steady):
 
 
 @_nb
+def _front(Li):
+    """The nearest thing ahead in scan Li: the least of its three middle sectors."""
+    m = Li.shape[0] // 2
+    return min(Li[m - 1], Li[m], Li[m + 1])
+
+
+@_nb
 def _turning_back(b, Li):
     """A robot escape_after turned back goes on seeking while its target's bearing b
     is beyond 45 deg and nothing is within BACK_FRONT in its three middle sectors."""
-    m = Li.shape[0] // 2
-    return abs(b) >= math.pi / 4 and min(Li[m - 1], Li[m], Li[m + 1]) >= BACK_FRONT
+    return abs(b) >= math.pi / 4 and _front(Li) >= BACK_FRONT
 
 
 @_nb
@@ -151,19 +158,21 @@ def _hold_point(tx, ty, phi, hold):
 
 @_nb
 def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, gain, best,
-             tx, ty, hold, wait, d_miss, deadline):
+             arrive, tx, ty, hold, wait, d_miss, deadline, step):
     """lane_hold at step t: mark the robots now waiting (inbound, within HOLD_TOL of
     their lane's hold point), and note the last step `gain` at which a robot still on
     its way came HOLD_GAIN nearer than its nearest so far (`best`, its route's length
     D). Returns (whether the team has gone in, the step the first began to wait,
-    gain, the distance the farthest of those that went in has left to the arrival
-    circle). The team goes in once every active robot waits facing in along its lane
-    (its seek bearing brg within FACE_TOL: it turns where it stands), or, with some
-    waiting, once no robot on its way has gained for `wait` steps (0: no limit): those
-    still coming may be late, those that stopped gaining are trapped; and, with some
-    waiting, at step `deadline` at the latest, the last from which they still arrive
-    by the episode's end. Then it stays gone, and the waiting mark names those that
-    went."""
+    gain, the step at which those that went in cross the arrival circle). The team
+    goes in once every active robot waits facing in along its lane (its seek bearing
+    brg within FACE_TOL: it turns where it stands), or, with some waiting, once no
+    robot on its way has gained for `wait` steps (0: no limit): those still coming
+    may be late, those that stopped gaining are trapped; and, with some waiting, at
+    step `deadline` at the latest, the last from which they still arrive by the
+    episode's end. Then it stays gone, and the waiting mark names those that went.
+    Their arrival step is fixed as they go: the farthest's distance left at v0
+    (`step`: v0 dt, m a step), so that one of them slowed on the way (turning in, or
+    pushed) does not slow the others with it."""
     if not released:
         released = True
         for i in range(D.shape[0]):
@@ -182,16 +191,17 @@ def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, g
         if not released and first_wait >= 0 and (
                 t >= deadline or (wait > 0 and t - max(first_wait, gain) >= wait)):
             released = True
-    far = 0.0
-    if released:
-        for i in range(D.shape[0]):
-            if active[i] and waiting[i]:
-                far = max(far, D[i] - d_miss)
-    return released, first_wait, gain, far
+        if released:
+            far = 0.0
+            for i in range(D.shape[0]):
+                if active[i] and waiting[i]:
+                    far = max(far, D[i] - d_miss)
+            arrive = t + far / step
+    return released, first_wait, gain, arrive
 
 
 @_nb
-def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, far, hold, edge, tx,
+def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, left, hold, edge, tx,
                 ty, d_miss, v0, dt, max_turn):
     """A robot's speed under lane_hold: s (as the stack set it) until the team goes in,
     but
@@ -205,15 +215,16 @@ def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, far, hold,
         the hold circle widened by a robot's diameter (`_hold_edge`), so it passes
         no waiting robot closer than touching: the move stops where it would cross
         it;
-    0 while it waits; once the team goes in, v0 times its distance left d - d_miss over
-    the farthest's, so that all cross the arrival circle together (a robot that was
-    not waiting then goes on at s)."""
+    0 while it waits; once the team goes in, its distance left d - d_miss over the
+    `left` steps to the team's arrival step (`_release`), at most ALPHA_HI v0, so that
+    all cross the arrival circle together (a robot that was not waiting then goes on
+    at s)."""
     if released:
         if not waiting:
             return s
-        if far <= 0.0:
-            return v0
-        return v0 * min(coordinator.ALPHA_HI, max(0.0, (d - d_miss) / far))
+        if left <= 0.0:
+            return coordinator.ALPHA_HI * v0
+        return min(coordinator.ALPHA_HI * v0, max(0.0, d - d_miss) / (left * dt))
     if waiting:
         return 0.0
     if inbound:
@@ -315,7 +326,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     first_wait = -1  # the step the first robot began to wait
     gain = -1  # the last step a robot on its way came nearer than its nearest so far
     hbest = np.full(n, np.inf)  # ... that nearest (its route's length)
-    far = 0.0
+    arrive = 0.0  # ... once it has gone in, the step it is to cross the arrival circle
     # ... and the last step it may wait to: those waiting still arrive by max_steps
     hold_deadline = T - int(math.ceil((w.lane_hold - w.d_miss) / (w.v0 * w.dt))) - 2
     hold_edge = _hold_edge(w.lane_hold, w.lane_ring, w.radius)  # ... off their lanes, no nearer
@@ -393,9 +404,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                     for j in range(S):
                         scan[t, i, j] = L[i, j]
         if holds:
-            released, first_wait, gain, far = _release(
+            released, first_wait, gain, arrive = _release(
                 t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, gain, hbest,
-                tx, ty, w.lane_hold, w.lane_wait, w.d_miss, hold_deadline)
+                arrive, tx, ty, w.lane_hold, w.lane_wait, w.d_miss, hold_deadline, w.v0 * w.dt)
         # 3. coordination
         if coord:
             m = coordinator.rank(D, active, order)
@@ -455,13 +466,15 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 turn[i] = -out1[0] * o.avoid_scale if mirrored else out1[0] * o.avoid_scale
                 beh[i] = B_AVOID_MIRRORED if mirrored else B_AVOID
             spd[i] = alpha[i] * w.v0 if coord else w.v0
+            if o.slow_within > 0.0 and beh[i] != B_SEEK and _front(L[i]) < o.slow_within:
+                spd[i] = min(spd[i], w.v0)  # slow_within: avoiding at the speed FLC1 learnt at
             if o.give_way > 0.0 and _gives_way(i, X, Y, H, active, o.give_way,
                                                 o.give_way_angle):
                 spd[i] = min(spd[i], coordinator.ALPHA_LO * w.v0)
             asked[i] = spd[i]
             if holds:
                 s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
-                                  waiting[i], released, far, w.lane_hold, hold_edge, tx, ty,
+                                  waiting[i], released, arrive - t, w.lane_hold, hold_edge, tx, ty,
                                   w.d_miss, w.v0, w.dt, w.max_turn)
                 if s_h == 0.0 and not released and beh[i] != B_SEEK:
                     # held (waiting, its move into the hold circle, or a turn away from
@@ -471,7 +484,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                     turn[i] = brg[i]
                     beh[i] = B_SEEK
                     s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
-                                      waiting[i], released, far, w.lane_hold, hold_edge,
+                                      waiting[i], released, arrive - t, w.lane_hold, hold_edge,
                                       tx, ty, w.d_miss, w.v0, w.dt, w.max_turn)
                 spd[i] = s_h
         # 5. move and arrive

@@ -57,6 +57,11 @@ class Options:
     would be; the poses are the step's start. Meant with `[lidar] see_robots =
     false`, the robots keeping their distance by speed instead of steering
     round each other (docs/tuning.md, "Teammates in the scan").
+    slow_within (m; 0, the paper's, is off): a robot that avoids with anything within
+    this distance in its three middle lidar sectors moves at no more than v0, the
+    speed the avoidance controller and the selector train at (phases 1 and 2 run
+    without FLC2), however fast FLC2 asks it to go (docs/tuning.md, "Avoiding at the
+    speed FLC1 learnt at").
     """
 
     switch: str = "fuzzy"
@@ -70,6 +75,7 @@ class Options:
     escape_margin: float = 1.0
     give_way: float = 0.0
     give_way_angle: float = 60.0
+    slow_within: float = 0.0
 
     def numbers(self, avoid_scale: float) -> Opts:
         if self.switch not in SWITCHES:
@@ -88,6 +94,8 @@ class Options:
             raise FzError(f"give_way is a distance >= 0 (0: off), not {self.give_way!r}")
         if not 0 < self.give_way_angle <= 180:
             raise FzError(f"give_way_angle is in (0, 180] degrees, not {self.give_way_angle!r}")
+        if not self.slow_within >= 0:
+            raise FzError(f"slow_within is a distance >= 0 (0: off), not {self.slow_within!r}")
         nan = math.nan
         return Opts(switch=SWITCHES[self.switch], coordination=bool(self.coordination),
                     theta_max_adj=math.radians(self.theta_max_adj),
@@ -98,7 +106,8 @@ class Options:
                     avoid_scale=float(avoid_scale), escape_after=int(self.escape_after),
                     escape_margin=float(self.escape_margin),
                     give_way=float(self.give_way),
-                    give_way_angle=math.radians(self.give_way_angle))
+                    give_way_angle=math.radians(self.give_way_angle),
+                    slow_within=float(self.slow_within))
 
 
 def _sim_hash() -> str:

@@ -4,7 +4,7 @@
              [--aggregate mean|max] [--rules DIR] [--algorithm mgapso|mgapso-plain|pso] [--pop N]
              [--iters N] [--seed S] [--out OUT.fz] [--front DIR]
              [--checkpoint FILE] [--resume] [--workers N] [--scheduler ADDRESS]
-             [--give-way M] [--escape-after N] [--quiet]
+             [--give-way M] [--escape-after N] [--slow-within M] [--quiet]
 
 Exit codes: 0 done; 1 bad input (a missing world, a phase that does not fit
 the rule file, no tunable parameters, another run's checkpoint, ...), printed
@@ -140,11 +140,15 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
               help="train with robots escaping seek-avoid cycles (fzc sim --escape-after): "
                    "no nearer the target for N steps, a robot swaps its avoidance side "
                    "(phases select and coordinate; 0: off)")
+@click.option("--slow-within", type=click.FloatRange(min=0), default=0.0, show_default=True,
+              metavar="M", help="train with robots avoiding at no more than v0 with "
+                                "something within M metres ahead (fzc sim --slow-within; "
+                                "phase coordinate; 0: off)")
 @click.option("-q", "--quiet", is_flag=True, help="print nothing but errors")
 @guarded(1)
 def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm, pop, iters,
          seed, out, front_dir, checkpoint, resume, workers, scheduler, give_way, escape_after,
-         quiet):
+         slow_within, quiet):
     """Tune RULES.fz's parameters in one training phase (paper section IV)."""
     from ..sim.cli import default_rules
     from . import progress as prog
@@ -184,7 +188,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
                                      str(Path(f).parent)))
 
     spec = ProblemSpec.from_files(phase_name, rules_file, worlds, rdir, system, aggregate,
-                                  {"give_way": give_way, "escape_after": escape_after})
+                                  {"give_way": give_way, "escape_after": escape_after,
+                                   "slow_within": slow_within})
     problem = spec.build()
     if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box
         echo_diags([d for w in problem.worlds for d in w.warnings]

@@ -89,7 +89,8 @@ PHASES: Dict[str, Phase] = {
 # episode options a phase may train with (`fzc tune --give-way M --escape-after N`): each
 # (the Options field, the phases it means something in)
 EPISODE_OPTIONS = {"give_way": ("select", "coordinate"),
-                   "escape_after": ("select", "coordinate")}
+                   "escape_after": ("select", "coordinate"),
+                   "slow_within": ("coordinate",)}  # FLC2 off (phase select): always v0
 
 
 def episode_options(phase_name: str, opts: Dict) -> Tuple[Tuple[str, float], ...]:
@@ -107,9 +108,11 @@ def episode_options(phase_name: str, opts: Dict) -> Tuple[Tuple[str, float], ...
             continue
         flag = "--" + name.replace("_", "-")
         if phase_name not in EPISODE_OPTIONS[name]:
-            raise FzError(f"{flag} means nothing in phase {phase_name} (the avoidance "
-                          f"controller runs alone there): it goes with phases "
-                          f"{' and '.join(EPISODE_OPTIONS[name])}")
+            why = ("the avoidance controller runs alone there" if phase_name == "avoid"
+                   else "FLC2 is off there: every robot moves at v0")
+            goes = EPISODE_OPTIONS[name]
+            raise FzError(f"{flag} means nothing in phase {phase_name} ({why}): it goes "
+                          f"with phase{'s' * (len(goes) > 1)} {' and '.join(goes)}")
         out.append((name, value))
     Options(**dict(out)).numbers(1.0)  # its own checks (ranges)
     return tuple(out)
