@@ -20,7 +20,9 @@ The report's unseen maps are left out on purpose: they judge, and nothing here
 should be tuned on them. Group "dev" (not in the default set) is twenty more maps of
 the unseen maps' five kinds with other seeds (each seed plus 1000, 2000, 3000,
 4000), 60 teams: the development maps docs/tuning.md ("Waiting for the team")
-reports. Prints the figures; asserts nothing.
+reports. Group "fresh" is sixty more (seeds plus 5000, 6000, 7000, 8000), kept out
+of every choice: they check a choice made on "dev" (docs/tuning.md, "Avoiding at
+the speed FLC1 learnt at"). Prints the figures; asserts nothing.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ sys.path.insert(0, str(ROOT))
 
 GROUPS = ("val", "test", "corners")
 DEV_OFFSETS = (1000, 2000, 3000, 4000)  # seeds of the development maps: unseen seed + these
+FRESH_OFFSETS = (5000, 6000, 7000, 8000)  # ... and of the maps that check a choice
 
 
 def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_hold=0.0,
@@ -74,8 +77,10 @@ def _cases(only, teams):
             for n in teams:
                 out.append((f"{m} {n}", E._world(ROOT / "worlds" / f"{m}.toml", robots=n),
                             Options()))
-    if "dev" in only:
-        for off in DEV_OFFSETS:
+    for group, offsets in (("dev", DEV_OFFSETS), ("fresh", FRESH_OFFSETS)):
+        if group not in only:
+            continue
+        for off in offsets:
             for u in E._UNSEEN:
                 name = f"{u['name']}+{off}"
                 text = E._map_text(dict(u, seed=u["seed"] + off, name=name), "a development map")
@@ -107,7 +112,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("folders", nargs="+")
     ap.add_argument("--only", default=",".join(GROUPS),
-                    help="comma-separated groups: " + ", ".join(GROUPS + ("dev",)))
+                    help="comma-separated groups: " + ", ".join(GROUPS + ("dev", "fresh")))
     ap.add_argument("--no-see-robots", action="store_true",
                     help="[lidar] see_robots = false: the robots are not in each other's scans")
     ap.add_argument("--give-way", type=float, default=0.0, metavar="M",

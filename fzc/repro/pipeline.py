@@ -387,7 +387,10 @@ def notes(results: Dict) -> list:
         N.append(f"**Waiting for the team** (the test maps with and without noise and the "
                  f"unseen maps, {len(held)} teams unseen by each other, each along its lane "
                  f"and waiting {held[0].get('lane_hold', 0):g} m out for the rest, escaping "
-                 f"seek-avoid loops after {held[0].get('escape_after', 0)} steps): "
+                 f"seek-avoid loops after {held[0].get('escape_after', 0)} steps"
+                 + (f", avoiding at no more than v0 with something within "
+                    f"{held[0]['slow_within']:g} m ahead" if held[0].get("slow_within") else "")
+                 + "): "
                  + _team_line(held) + ". The rendezvous times the last metres where FLC2 "
                  "alone does not (docs/worlds.md, \"Waiting for the team\"); the escape "
                  "frees robots trapped on the way, and the robots still drive through each "
