@@ -7,8 +7,8 @@
     python benchmarks/teams.py DIR --no-see-robots --give-way 3   # ... slowing for each other
     python benchmarks/teams.py DIR --lane-hold 9      # along lanes, waiting for the team
     python benchmarks/teams.py DIR --only dev --lane-hold 9   # on the 20 development maps
-    python benchmarks/teams.py DIR --lane-hold 9 --escape-after 200 --slow-within 8
-                                                      # as the report's "held" groups
+    python benchmarks/teams.py DIR --lane-hold 9 --escape-after 200 --slow-within 8 \
+        --seek-clear 8                                # as the report's "held" groups
 
 Each folder holds flc1_avoid.fz, flc1_select.fz and flc2.fz. The cases are the 17
 teams docs/tuning.md ("Training for teams") reports: the three validation maps of
@@ -41,9 +41,9 @@ FRESH_OFFSETS = (5000, 6000, 7000, 8000)  # ... and of the maps that check a cho
 
 
 def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_hold=0.0,
-          escape_after=0, lane_wait=None, slow_within=0.0):
+          escape_after=0, lane_wait=None, slow_within=0.0, seek_clear=0.0):
     """(label, world, Options) for each team (see_robots: [lidar] see_robots;
-    give_way, escape_after, slow_within: the episode options; lane_hold: along lanes,
+    give_way, escape_after, slow_within, seek_clear: the episode options; lane_hold: along lanes,
     waiting that far out; lane_wait: the hold's limit, None for the world's)."""
     from dataclasses import replace
 
@@ -57,7 +57,7 @@ def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_h
             if lane_wait is not None:
                 w = replace(w, scenario=replace(w.scenario, lane_wait=lane_wait))
         out.append((label, w, replace(o, give_way=give_way, escape_after=escape_after,
-                                      slow_within=slow_within)))
+                                      slow_within=slow_within, seek_clear=seek_clear)))
     return out
 
 
@@ -126,6 +126,8 @@ def main(argv=None) -> int:
     ap.add_argument("--slow-within", type=float, default=0.0, metavar="M",
                     help="Options(slow_within=M): avoiding with something within M m ahead, "
                          "at most v0")
+    ap.add_argument("--seek-clear", type=float, default=0.0, metavar="M",
+                    help="Options(seek_clear=M): seek where the way is clear, M m beside")
     args = ap.parse_args(argv)
     only = tuple(g for g in args.only.split(",") if g)
     from fzc.errors import FzError
@@ -133,7 +135,8 @@ def main(argv=None) -> int:
     try:
         team_cases = cases(only, see_robots=not args.no_see_robots, give_way=args.give_way,
                            lane_hold=args.lane_hold, escape_after=args.escape_after,
-                           lane_wait=args.lane_wait, slow_within=args.slow_within)
+                           lane_wait=args.lane_wait, slow_within=args.slow_within,
+                           seek_clear=args.seek_clear)
     except FzError as e:
         print(e, file=sys.stderr)
         return 1

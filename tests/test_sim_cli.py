@@ -204,16 +204,22 @@ def test_give_way_reaches_the_episode(tmp_path):
     assert bad.exit_code == 2 and "Traceback" not in bad.output
 
 
-def test_slow_within_reaches_the_episode(tmp_path):
-    """Six robots, FLC2 on, a disc across their way: with --slow-within 10 the header
-    says so and no step in avoidance with the disc within 10 m ahead is above v0."""
+def _disc_world(tmp_path, rules):
+    """Six robots in a line, FLC2 on, a disc across their way: the JSON file and the
+    `fzc sim` arguments that write it."""
     p = tmp_path / "disc.toml"
     starts = [[20 + 25 * k, 20 + 10 * (k % 2), 0.785] for k in range(6)]
     p.write_text("[world]\nsize = [300, 300]\nmax_steps = 1500\n"
                  '[[obstacle]]\ntype = "circle"\ncenter = [140, 140]\nradius = 20\n'
                  f"[scenario]\ntarget = [250, 250]\nstarts = {starts}\n")
     out = tmp_path / "disc.json"
-    args = [str(p), "--rules", str(RULES), "--json", str(out)]
+    return out, [str(p), "--rules", str(rules), "--json", str(out)]
+
+
+def test_slow_within_reaches_the_episode(tmp_path):
+    """Six robots, FLC2 on, a disc across their way: with --slow-within 10 the header
+    says so and no step in avoidance with the disc within 10 m ahead is above v0."""
+    out, args = _disc_world(tmp_path, RULES)
 
     def fast_near(extra):
         r = CliRunner().invoke(sim, args + extra)
@@ -229,6 +235,25 @@ def test_slow_within_reaches_the_episode(tmp_path):
     slow, n = fast_near(["--slow-within", "10"])
     assert "avoiding at v0 within 10 m" in slow and n == 0
     bad = CliRunner().invoke(sim, args + ["--slow-within", "-1"])
+    assert bad.exit_code == 2 and "Traceback" not in bad.output
+
+
+def test_seek_clear_reaches_the_episode(tmp_path):
+    """--seek-clear 8 with the trained selector: the header says so, and the robots
+    seek in more steps than without it (where the way to the target is clear)."""
+    out, args = _disc_world(tmp_path, RULES / "trained")
+
+    def share_seeking(extra):
+        r = CliRunner().invoke(sim, args + extra)
+        assert r.exit_code == 0, r.output
+        b = [x for rob in json.loads(out.read_text())["robots"] for x in rob["behaviour"]]
+        return r.output, b.count("seek") / len(b)
+
+    plain, before = share_seeking([])
+    clear, after = share_seeking(["--seek-clear", "8"])
+    assert "seeking where clear" not in plain and "seeking where clear beside by 8 m" in clear
+    assert after > before + 0.1
+    bad = CliRunner().invoke(sim, args + ["--seek-clear", "-1"])
     assert bad.exit_code == 2 and "Traceback" not in bad.output
 
 

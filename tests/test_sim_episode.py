@@ -425,3 +425,64 @@ def test_slow_within_is_a_distance(ctl, bad):
 
     with pytest.raises(FzError, match=r"slow_within is a distance >= 0 \(0: off\)"):
         run_episode(world(), ctl, Options(slow_within=bad))
+
+
+def test_clear_to_reads_the_sector_toward_the_seek_point():
+    """seek_clear's test (episode._clear_to): 7 sectors over 180 deg, range 80 m."""
+    from fzc.sim import episode
+
+    f = episode._clear_to.py_func
+    fov, rng = math.pi, 80.0
+    L = np.full(7, 80.0)
+    assert f(0.0, L, 30.0, fov, rng, 8.0)
+    assert f(0.0, L, 300.0, fov, rng, 8.0)  # beyond the range: nothing seen there
+    assert not f(math.radians(95), L, 30.0, fov, rng, 8.0)  # outside the scan
+    near = L.copy()
+    near[3] = 29.0  # the middle sector: something short of the point
+    assert not f(0.0, near, 30.0, fov, rng, 8.0)
+    assert f(0.0, near, 20.0, fov, rng, 8.0)  # ... but beyond a nearer one
+    far = L.copy()
+    far[3] = 79.0
+    assert not f(0.0, far, 300.0, fov, rng, 8.0)  # a point out of range needs nothing seen
+    beside = L.copy()
+    beside[4] = 5.0  # the sector to the left of the middle one: too near beside the way
+    assert not f(0.0, beside, 30.0, fov, rng, 8.0)
+    assert f(0.0, beside, 30.0, fov, rng, 4.0)
+    assert f(math.radians(-80), beside, 30.0, fov, rng, 8.0)  # the rightmost: 0 and 1
+
+
+def test_seek_clear_seeks_whenever_the_way_is_clear():
+    """The trained selector avoids out to 25 m: it follows the discs' boundaries on
+    with the way to the target clear. With seek_clear 8 m, no robot avoids in a step
+    whose scan shows the way clear (the sector toward the target reading its distance,
+    those beside it 8 m), and the team still arrives without a collision."""
+    from fzc.sim import episode
+
+    trained = Controllers.from_dir(RULES / "trained")
+    w = _two_discs_world()
+    fov, rng = math.radians(w.lidar.fov), w.lidar.range
+    tx, ty = w.scenario.target
+
+    def avoiding_with_the_way_clear(opts):
+        res = run_episode(w, trained, opts, record=True)
+        assert res.all_arrived and not any(r.collisions for r in res.robots)
+        n = 0
+        for r in res.robots:
+            for t in range(r.steps):
+                x, y, h = r.trajectory[t]
+                b = math.remainder(math.atan2(ty - y, tx - x) - h, 2 * math.pi)
+                if r.behaviour[t] != episode.B_SEEK and episode._clear_to.py_func(
+                        b, r.lidar[t], math.hypot(tx - x, ty - y), fov, rng, 8.0):
+                    n += 1
+        return n
+
+    assert avoiding_with_the_way_clear(Options()) > 100
+    assert avoiding_with_the_way_clear(Options(seek_clear=8.0)) == 0
+
+
+@pytest.mark.parametrize("bad", [-1.0, math.nan])
+def test_seek_clear_is_a_distance(ctl, bad):
+    from fzc.errors import FzError
+
+    with pytest.raises(FzError, match=r"seek_clear is a distance >= 0 \(0: off\)"):
+        run_episode(world(), ctl, Options(seek_clear=bad))

@@ -396,7 +396,10 @@ def test_episode_options_are_checked():
              "--slow-within means nothing in phase select (FLC2 is off there: every robot "
              "moves at v0): it goes with phase coordinate"),
             (["--phase", "coordinate", "--slow-within", "-1"], 2,
-             "Invalid value for '--slow-within'")):
+             "Invalid value for '--slow-within'"),
+            (["--phase", "avoid", "--seek-clear", "8"], 1,
+             "--seek-clear means nothing in phase avoid (the avoidance controller runs "
+             "alone there): it goes with phases select and coordinate")):
         phase = extra[1]
         argv = ["tune", str(RULES / FILES[phase]), "--world", str(WORLDS / WORLD[phase]),
                 "--rules", str(RULES), "--pop", "4", "--iters", "1", *extra]

@@ -67,6 +67,10 @@ def _write(path: str, text: str) -> None:
               help="a robot avoiding with something within M metres ahead moves at no "
                    "more than v0, the speed its avoidance was trained at (0: off)",
               metavar="M")
+@click.option("--seek-clear", type=click.FloatRange(min=0), default=0.0, show_default=True,
+              help="a robot the selector sends to avoid seeks instead while the sector "
+                   "toward its target is clear to it and the sectors beside it beyond M "
+                   "metres (0: off)", metavar="M")
 @click.option("--see-robots/--no-see-robots", default=None,
               help="replace [lidar] see_robots: whether the robots show in each other's "
                    "scans (default: the world's, true unless it says otherwise)")
@@ -79,7 +83,7 @@ def _write(path: str, text: str) -> None:
                    "together (0: no wait)")
 @guarded(1)
 def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed,
-        escape_after, give_way, slow_within, see_robots, approach, lane_hold):
+        escape_after, give_way, slow_within, seek_clear, see_robots, approach, lane_hold):
     """Run WORLD.toml with the paper's control stack; print per-robot results."""
     from .scenario import Controllers, Options, run_episode
     from .world import load_world
@@ -97,13 +101,14 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)
     opts = Options(switch=switch, coordination=not no_coordination, escape_after=escape_after,
-                   give_way=give_way, slow_within=slow_within)
+                   give_way=give_way, slow_within=slow_within, seek_clear=seek_clear)
     res = run_episode(w, ctl, opts, record=bool(json_out or plot_out))
     click.echo(f"{w.name}: {w.n_robots} robots, rules {rdir}, switch {switch}, "
                f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}"
                + (f", escape after {escape_after} steps" if escape_after else "")
                + (f", giving way within {give_way:g} m" if give_way else "")
                + (f", avoiding at v0 within {slow_within:g} m" if slow_within else "")
+               + (f", seeking where clear beside by {seek_clear:g} m" if seek_clear else "")
                + ("" if w.lidar.see_robots else ", robots unseen by each other")
                + (f", lanes from a {w.scenario.lane_ring:g} m ring"
                   if w.scenario.approach == "lanes" else "")

@@ -62,6 +62,14 @@ class Options:
     speed the avoidance controller and the selector train at (phases 1 and 2 run
     without FLC2), however fast FLC2 asks it to go (docs/tuning.md, "Avoiding at the
     speed FLC1 learnt at").
+    seek_clear (m; 0, the paper's, is off): with the fuzzy selector, a robot the
+    selector sends to avoid seeks instead while its way to its seek point is clear:
+    the lidar sector that holds the point's bearing reads the point's distance or
+    more (nothing at all for a point beyond the lidar's range), and the sectors
+    either side of it read at least this much. It leaves an obstacle's boundary once
+    the obstacle is no longer in the way, as a Bug algorithm does, where the trained
+    selector, which reads "very near" out to some 25 m, would follow it on round
+    (docs/tuning.md, "Leaving the boundary when the way is clear").
     """
 
     switch: str = "fuzzy"
@@ -76,6 +84,7 @@ class Options:
     give_way: float = 0.0
     give_way_angle: float = 60.0
     slow_within: float = 0.0
+    seek_clear: float = 0.0
 
     def numbers(self, avoid_scale: float) -> Opts:
         if self.switch not in SWITCHES:
@@ -96,6 +105,8 @@ class Options:
             raise FzError(f"give_way_angle is in (0, 180] degrees, not {self.give_way_angle!r}")
         if not self.slow_within >= 0:
             raise FzError(f"slow_within is a distance >= 0 (0: off), not {self.slow_within!r}")
+        if not self.seek_clear >= 0:
+            raise FzError(f"seek_clear is a distance >= 0 (0: off), not {self.seek_clear!r}")
         nan = math.nan
         return Opts(switch=SWITCHES[self.switch], coordination=bool(self.coordination),
                     theta_max_adj=math.radians(self.theta_max_adj),
@@ -107,7 +118,7 @@ class Options:
                     escape_margin=float(self.escape_margin),
                     give_way=float(self.give_way),
                     give_way_angle=math.radians(self.give_way_angle),
-                    slow_within=float(self.slow_within))
+                    slow_within=float(self.slow_within), seek_clear=float(self.seek_clear))
 
 
 def _sim_hash() -> str:

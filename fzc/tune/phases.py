@@ -90,7 +90,8 @@ PHASES: Dict[str, Phase] = {
 # (the Options field, the phases it means something in)
 EPISODE_OPTIONS = {"give_way": ("select", "coordinate"),
                    "escape_after": ("select", "coordinate"),
-                   "slow_within": ("coordinate",)}  # FLC2 off (phase select): always v0
+                   "slow_within": ("coordinate",),  # FLC2 off (phase select): always v0
+                   "seek_clear": ("select", "coordinate")}
 
 
 def episode_options(phase_name: str, opts: Dict) -> Tuple[Tuple[str, float], ...]:
