@@ -22,7 +22,8 @@
   and waiting 9 m out (`HOLD`) until the team is there (`[scenario] approach =
   "lanes"`, `lane_hold`; docs/worlds.md, "Waiting for the team"), with
   `escape_after` = `ESCAPE` (200 steps) against seek-avoid loops and
-  `slow_within` = `SLOW` (8 m: avoiding at v0, the speed FLC1 trains at): groups
+  `slow_within` = `SLOW` (8 m: avoiding at v0, the speed FLC1 trains at) and
+  `seek_clear` = `CLEAR` (8 m: seeking where the way is clear): groups
   "teams_held", "noise_held", "unseen_held"; and the same without noise with
   the robots seeing each other (fzc's default): "teams_held_seen",
   "unseen_held_seen".
@@ -61,6 +62,7 @@ class Plan:
 HOLD = 9.0  # m: lane_hold of the "held" groups (inside the default 12 m lane ring)
 ESCAPE = 200  # steps: their escape_after (chosen on the development maps, docs/tuning.md)
 SLOW = 8.0  # m: their slow_within (chosen on the development maps, docs/tuning.md)
+CLEAR = 8.0  # m: their seek_clear (chosen on the development maps, docs/tuning.md)
 
 
 def summary(res, world=None) -> Dict:
@@ -228,6 +230,7 @@ class Case:
     world_obj: object = None
     escape_after: int = 0  # the episode option (the "held" groups: ESCAPE)
     slow_within: float = 0.0  # ... and this one (the "held" groups: SLOW)
+    seek_clear: float = 0.0  # ... and this one (the "held" groups: CLEAR)
 
     def to_dict(self) -> Dict:
         return {"group": self.group, "world": self.world, "label": self.label,
@@ -237,6 +240,7 @@ class Case:
                 "lane_hold": 0.0 if self.world_obj is None else
                 self.world_obj.scenario.lane_hold,
                 "escape_after": self.escape_after, "slow_within": self.slow_within,
+                "seek_clear": self.seek_clear,
                 **self.stats}
 
 
@@ -248,13 +252,15 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
     t0 = time.perf_counter()
     worlds_dir = Path(worlds_dir)
     ctl = Controllers.from_dir(trained_dir)
-    held = Options(escape_after=ESCAPE, slow_within=SLOW)  # the episode options of "*_held*"
+    # the episode options of "*_held*"
+    held = Options(escape_after=ESCAPE, slow_within=SLOW, seek_clear=CLEAR)
     cases: List[Case] = []
 
     def add(group, wname, w, label, ctl_, opts, rules, noise=0.0):
         res = _run(w, ctl_, opts)
         c = Case(group, wname, label, w.n_robots, noise, opts.switch, opts.coordination, rules,
-                 summary(res, w), res, w, opts.escape_after, opts.slow_within)
+                 summary(res, w), res, w, opts.escape_after, opts.slow_within,
+                 opts.seek_clear)
         cases.append(c)
         s = c.stats
         log(f"  {group:8s} {wname:9s} {label:24s} arrived {s['arrived']}/{s['robots']}, "

@@ -390,6 +390,7 @@ def notes(results: Dict) -> list:
                  f"seek-avoid loops after {held[0].get('escape_after', 0)} steps"
                  + (f", avoiding at no more than v0 with something within "
                     f"{held[0]['slow_within']:g} m ahead" if held[0].get("slow_within") else "")
+                 + (", seeking where the way is clear" if held[0].get("seek_clear") else "")
                  + "): "
                  + _team_line(held) + ". The rendezvous times the last metres where FLC2 "
                  "alone does not (docs/worlds.md, \"Waiting for the team\"); the escape "

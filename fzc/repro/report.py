@@ -251,9 +251,11 @@ def _held_target(results: Dict, group: str, what: str) -> List[Dict]:
                else "unseen by each other")
     esc = cases[0].get("escape_after") or 0
     slow = cases[0].get("slow_within") or 0.0
+    clear = cases[0].get("seek_clear") or 0.0
     model = HELD_MODEL.format(sensing=sensing, hold=hold,
                               escape=(f", `--escape-after {esc}`" if esc else "")
-                              + (f", `--slow-within {slow:g}`" if slow else ""))
+                              + (f", `--slow-within {slow:g}`" if slow else "")
+                              + (f", `--seek-clear {clear:g}`" if clear else ""))
     return [_team_target(cases, f"{what}, {model}: arrival, no collisions, spread <= 1 step",
                          f", {sum(c['robot_contacts'] for c in cases)} robot contacts in all")]
 
@@ -631,6 +633,9 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
           + (f", and a robot avoiding with something within {held[0]['slow_within']:g} m "
              "ahead moves at no more than v0, the speed its avoidance controller was "
              "trained at (`slow_within`)" if held[0].get("slow_within") else "")
+          + (", and a robot the selector sends to avoid seeks instead while its way to "
+             f"the target is clear, {held[0]['seek_clear']:g} m beside (`seek_clear`)"
+             if held[0].get("seek_clear") else "")
           + ". Robot contacts are still counted; they are "
           "the overlaps of robots that drive through each other on the way in.")
         a("")
