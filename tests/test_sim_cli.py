@@ -251,7 +251,8 @@ def test_seek_clear_reaches_the_episode(tmp_path):
 
     plain, before = share_seeking([])
     clear, after = share_seeking(["--seek-clear", "8"])
-    assert "seeking where clear" not in plain and "seeking where clear beside by 8 m" in clear
+    assert "seeking where" not in plain
+    assert "seeking where the way is clear (8 m beside)" in clear
     assert after > before + 0.1
     bad = CliRunner().invoke(sim, args + ["--seek-clear", "-1"])
     assert bad.exit_code == 2 and "Traceback" not in bad.output

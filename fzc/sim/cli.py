@@ -108,7 +108,8 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
                + (f", escape after {escape_after} steps" if escape_after else "")
                + (f", giving way within {give_way:g} m" if give_way else "")
                + (f", avoiding at v0 within {slow_within:g} m" if slow_within else "")
-               + (f", seeking where clear beside by {seek_clear:g} m" if seek_clear else "")
+               + (f", seeking where the way is clear ({seek_clear:g} m beside)" if seek_clear
+                  else "")
                + ("" if w.lidar.see_robots else ", robots unseen by each other")
                + (f", lanes from a {w.scenario.lane_ring:g} m ring"
                   if w.scenario.approach == "lanes" else "")
