@@ -35,9 +35,14 @@ class Module:
         if name is None:
             if len(self.systems) == 1:
                 return self.systems[0]
-            names = ", ".join(s.name for s in self.systems) or "none"
-            raise FzError(Diagnostic(
-                f"{self.path} has {len(self.systems)} systems ({names}): name one", self.path))
+            if not self.systems:  # at its first line: where a `system NAME: ...` would go
+                raise self._smap.error("this file defines no system (a `system NAME: ...` "
+                                       "block)", line=1, col=1)
+            names = ", ".join(s.name for s in self.systems)
+            second = self.systems[1]
+            raise self._smap.error(f"this file has {len(self.systems)} systems ({names}): "
+                                   "name one", second.name_span or second.span,
+                                   hint="fzc: --system NAME; Python: .system(NAME)")
         s = self.file.system(name)
         if s is None:
             raise FzError(Diagnostic(f"{self.path} has no system '{name}'", self.path,

@@ -175,8 +175,16 @@ def test_several_systems_need_one_named():
            "system b: tsk 0\n  input x in [0, 1]\n  output y in [0, 1]\n"
     with pytest.raises(FzError) as e:
         interop.export_text(text, "fll", "two.fz")
-    assert "has 2 systems" in str(e.value)
+    assert str(e.value).startswith("two.fz:5:8: error: this file has 2 systems (a, b): "
+                                   "name one")  # at the second system's name
     assert "Engine: b" in interop.export_text(text, "fll", "two.fz", system="b").text
+
+
+@pytest.mark.parametrize("text", ["", "# only a comment\n", "\n\n"])
+def test_a_file_with_no_system_is_an_error_at_its_first_line(text):
+    with pytest.raises(FzError) as e:
+        interop.export_text(text, "fll", "none.fz")
+    assert str(e.value).startswith("none.fz:1:1: error: this file defines no system")
 
 
 HYBRID = """\
