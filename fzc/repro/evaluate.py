@@ -63,6 +63,8 @@ HOLD = 9.0  # m: lane_hold of the "held" groups (inside the default 12 m lane ri
 ESCAPE = 200  # steps: their escape_after (chosen on the development maps, docs/tuning.md)
 SLOW = 8.0  # m: their slow_within (chosen on the development maps, docs/tuning.md)
 CLEAR = 8.0  # m: their seek_clear (chosen on the development maps, docs/tuning.md)
+# the episode options a case's record carries (the "held" groups set them)
+SHOWN_OPTIONS = ("escape_after", "slow_within", "seek_clear")
 
 
 def summary(res, world=None) -> Dict:
@@ -228,20 +230,19 @@ class Case:
     stats: Dict
     result: object = None  # EpisodeResult (records), not serialised
     world_obj: object = None
-    escape_after: int = 0  # the episode option (the "held" groups: ESCAPE)
-    slow_within: float = 0.0  # ... and this one (the "held" groups: SLOW)
-    seek_clear: float = 0.0  # ... and this one (the "held" groups: CLEAR)
+    options: object = None  # the episode's Options (None: the paper's)
 
     def to_dict(self) -> Dict:
+        from ..sim.scenario import Options
+
+        o = self.options or Options()
         return {"group": self.group, "world": self.world, "label": self.label,
                 "robots": self.robots, "noise": self.noise, "switch": self.switch,
                 "coordination": self.coordination, "rules": self.rules,
                 "see_robots": self.world_obj is None or self.world_obj.lidar.see_robots,
                 "lane_hold": 0.0 if self.world_obj is None else
                 self.world_obj.scenario.lane_hold,
-                "escape_after": self.escape_after, "slow_within": self.slow_within,
-                "seek_clear": self.seek_clear,
-                **self.stats}
+                **{k: getattr(o, k) for k in SHOWN_OPTIONS}, **self.stats}
 
 
 def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] = None,
@@ -259,8 +260,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
     def add(group, wname, w, label, ctl_, opts, rules, noise=0.0):
         res = _run(w, ctl_, opts)
         c = Case(group, wname, label, w.n_robots, noise, opts.switch, opts.coordination, rules,
-                 summary(res, w), res, w, opts.escape_after, opts.slow_within,
-                 opts.seek_clear)
+                 summary(res, w), res, w, opts)
         cases.append(c)
         s = c.stats
         log(f"  {group:8s} {wname:9s} {label:24s} arrived {s['arrived']}/{s['robots']}, "
