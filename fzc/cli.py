@@ -136,6 +136,10 @@ def diff(args, git_mode):
         from .diff_output import git_driver, main_diff
 
         if git_mode:
+            if len(args) not in (1, 7, 9):  # what git passes; anything else is a person
+                raise FzError(
+                    f"fzc diff --git takes the 1, 7 or 9 arguments git passes a diff "
+                    f"driver, got {len(args)}; to compare two files: fzc diff OLD NEW")
             click.echo(git_driver(list(args)), nl=False)
             sys.exit(0)
         if len(args) != 2:

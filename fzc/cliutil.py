@@ -90,9 +90,18 @@ def write_atomic(path: Path, data: Union[str, bytes]) -> None:
     temporary file goes next to it) and the link stays. A path that is not a file
     (a device such as /dev/null or /dev/stdout, a named pipe) is written to as a
     stream: there is no file to replace, and replacing the device would be wrong. An
-    OSError names `path`, never the temporary file."""
+    OSError names `path`, never the temporary file.
+
+    A name for an open file descriptor (/dev/stdout, /dev/fd/N, /proc/self/fd/N, or a
+    link to one) is written into that descriptor at its position, as the shell's
+    own output is: with stdout sent to a file, replacing the file would leave the
+    shell writing to a deleted one, and `>>` would lose what came before."""
     given = Path(path)
     try:
+        fd = _descriptor(given)
+        if fd is not None:
+            _write_fd(fd, data)
+            return
         try:
             mode = os.stat(given).st_mode
         except (FileNotFoundError, NotADirectoryError):
@@ -113,6 +122,40 @@ def _mode(data: Union[str, bytes]) -> dict:
     line ends untouched."""
     return {"mode": "wb"} if isinstance(data, bytes) else {
         "mode": "w", "encoding": "utf-8", "newline": ""}
+
+
+_FD_NAMES = {"/dev/stdin": 0, "/dev/stdout": 1, "/dev/stderr": 2}
+
+
+def _descriptor(path: Path):
+    """The file descriptor that `path` names, following links hop by hop (the last
+    hop of /proc/self/fd/N is a magic link to the file itself), or None."""
+    p = os.path.abspath(path)
+    for _ in range(40):
+        if p in _FD_NAMES:
+            return _FD_NAMES[p]
+        head, _, tail = p.rpartition("/")
+        if tail.isdigit() and head in ("/dev/fd", "/proc/self/fd", f"/proc/{os.getpid()}/fd"):
+            return int(tail)
+        try:
+            nxt = os.readlink(p)
+        except OSError:
+            return None
+        p = os.path.normpath(os.path.join(os.path.dirname(p), nxt))
+    return None
+
+
+def _write_fd(fd: int, data: Union[str, bytes]) -> None:
+    raw = data if isinstance(data, bytes) else data.encode("utf-8")
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None and stream.fileno() == fd:
+                stream.flush()  # what was printed before comes first
+        except (AttributeError, OSError, ValueError):
+            pass
+    view = memoryview(raw)
+    while view:
+        view = view[os.write(fd, view):]
 
 
 def _write_stream(path: Path, data: Union[str, bytes]) -> None:

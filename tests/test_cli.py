@@ -118,6 +118,18 @@ def test_diff_exit_codes(tmp_path, good):
     assert run("diff", str(good), str(tmp_path / "missing.fz")).exit_code == 2
 
 
+def test_diff_git_with_a_count_git_never_passes_is_an_error(tmp_path, good):
+    # git passes 1 (unmerged), 7 or 9 (renamed) arguments; two files typed by a
+    # person after --git must not print a made-up "Unmerged path" and exit 0
+    r = run("diff", "--git", str(good), str(good))
+    assert r.exit_code == 2
+    assert "takes the 1, 7 or 9 arguments" in r.output and "got 2" in r.output
+    assert "Traceback" not in r.output
+    ok = run("diff", "--git", "x.fz", str(good), "0" * 7, "100644", str(good), "0" * 7, "100644")
+    assert ok.exit_code == 0 and "(no semantic change)" in ok.output
+    assert run("diff", "--git", "x.fz").exit_code == 0  # unmerged: git's own call
+
+
 def test_eval_reads_csv_by_header_and_matches_the_kernel(good):
     r = run("eval", str(good), input="a,extra\n0,1\n5,2\n10,3\n")
     assert r.exit_code == 0, r.output

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 
 import pytest
 from click.testing import CliRunner
@@ -301,6 +303,25 @@ def test_output_to_a_named_pipe_is_written_into_it_not_replaced(tmp_path):
         reader.join(10)
         assert got == [b"through the pipe"]
         assert stat.S_ISFIFO(os.stat(fifo).st_mode) and link.is_symlink()
+
+
+def test_output_to_dev_stdout_sent_to_a_file_appends_not_replaces(tmp_path):
+    # `fzc compile -o /dev/stdout >> log`: the shell's file must keep what it had and
+    # must not be swapped for a new one (the shell would write on into the old)
+    log = tmp_path / "log.txt"
+    log.write_text("before\n")
+    link = tmp_path / "out"
+    link.symlink_to("/dev/stdout")
+    for dest in ("/dev/stdout", str(link)):
+        inode = os.stat(log).st_ino
+        with open(log, "a") as fh:
+            r = subprocess.run([sys.executable, "-m", "fzc", "compile", "-o", dest,
+                                str(RULES / "flc2.fz")], stdout=fh, stderr=subprocess.PIPE)
+        assert r.returncode == 0, r.stderr
+        assert os.stat(log).st_ino == inode and link.is_symlink()
+    text = log.read_text()
+    assert text.startswith("before\n\"\"\"fzc kernels for system flc2")
+    assert text.count("fzc kernels for system flc2") == 2
 
 
 def test_an_output_that_is_an_input_is_refused(tmp_path):
