@@ -69,6 +69,18 @@ def main(argv=None):
         print(f"\n2. 30 robots (test_a), {ra.steps} steps, one core: {t30 * 1e3:.1f} ms "
               f"({t30 * 1e6 / sum(x.steps for x in ra.robots):.2f} us per robot-step; "
               f"budget 400 ms)")
+        # fzc's stack (`fzc sim`'s default): lanes and the hold (world keys) and the
+        # episode options; the same team, so the ratio is what the stack costs a step
+        from fzc.sim.stack import OPTIONS, apply
+
+        tf = apply(ta, "fzc")
+        of = dataclasses.replace(opts, **OPTIONS["fzc"])
+        rf = run_episode(tf, ctl, of, record=False)
+        tff = best(lambda: run_episode(tf, ctl, of, record=False), max(3, rep // 3))
+        per, per_f = (t30 / sum(x.steps for x in ra.robots),
+                      tff / sum(x.steps for x in rf.robots))
+        print(f"   fzc's stack (fzc sim's default), {rf.steps} steps: {tff * 1e3:.1f} ms "
+              f"({per_f * 1e6:.2f} us per robot-step, {per_f / per:.2f}x the paper's)")
     if 3 in parts:
         part3(p3, ctl, rep)
     if 4 in parts:

@@ -12,8 +12,8 @@ import pytest
 from click.testing import CliRunner
 
 from fzc.repro.cli import repro
-from fzc.repro.evaluate import (CLEAR, ESCAPE, HOLD, SLOW, Plan, n_unseen, unseen_world_text,
-                                validation_world_text)
+from fzc.repro.evaluate import (CLEAR, ESCAPE, GUARD, HOLD, SLOW, Plan, n_unseen,
+                                unseen_world_text, validation_world_text)
 from fzc.repro.pipeline import Layout, reproduce
 from fzc.repro.report import table_one, targets
 from fzc.repro.train import (AGGREGATE, FILES, Budget, pick_chain, retarget_expects,
@@ -101,6 +101,8 @@ def test_results_are_sane(tiny_run):
         assert c["escape_after"] == (ESCAPE if "_held" in c["group"] else 0)
         assert c["slow_within"] == (SLOW if "_held" in c["group"] else 0.0)
         assert c["seek_clear"] == (CLEAR if "_held" in c["group"] else 0.0)
+        assert c["guard"] == (GUARD if "_held" in c["group"] else 0.0)
+        assert c["blocked"] == 0 or "_held" in c["group"]  # guard stops: the guard's only
     # the installed files reproduce the tuner's phase-3 objectives
     assert saved["check"]["same"]
     assert {t["target"][:12] for t in saved["targets"]} >= {"rules/traine", "Fig 8: the f"}

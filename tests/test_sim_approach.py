@@ -220,7 +220,7 @@ def test_sim_approach_flag_replaces_the_worlds_key(tmp_path):
     p.write_text("[world]\nsize = [300, 300]\n[lidar]\nsee_robots = false\n"
                  f"[scenario]\ntarget = [250, 250]\nstarts = {starts}\n")
     out = tmp_path / "team.json"
-    args = [str(p), "--rules", str(RULES), "--json", str(out)]
+    args = [str(p), "--rules", str(RULES), "--json", str(out), "--stack", "paper"]
 
     def ends(extra):
         r = CliRunner().invoke(sim, args + extra)

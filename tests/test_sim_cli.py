@@ -153,7 +153,7 @@ def test_escape_after_reaches_the_episode(tmp_path):
                  f"[[obstacle]]\n{seg}a = [50, 30]\nb = [80, 30]\n"
                  f"[[obstacle]]\n{seg}a = [80, 30]\nb = [80, 70]\n"
                  "[scenario]\ntarget = [110, 50]\nstarts = [[10, 50, 0]]\n")
-    args = [str(p), "--rules", str(RULES), "--no-coordination"]
+    args = [str(p), "--rules", str(RULES), "--no-coordination", "--stack", "paper"]
     paper = CliRunner().invoke(sim, args)
     esc = CliRunner().invoke(sim, args + ["--escape-after", "60"])
     assert paper.exit_code == 0 and esc.exit_code == 0
@@ -172,7 +172,7 @@ def test_see_robots_flag_replaces_the_worlds_key(tmp_path):
                      "[scenario]\ntarget = [90, 50]\nstarts = [[10, 50, 0], [12, 50, 0]]\n")
         out = tmp_path / "line.json"
         r = CliRunner().invoke(sim, [str(p), "--rules", str(RULES), "--no-coordination",
-                                     "--json", str(out), *args])
+                                     "--stack", "paper", "--json", str(out), *args])
         assert r.exit_code == 0, r.output
         ys = [y for _, y, _ in json.loads(out.read_text())["robots"][0]["trajectory"]]
         return r.output, all(abs(y - 50.0) < 1e-9 for y in ys)
@@ -213,7 +213,75 @@ def _disc_world(tmp_path, rules):
                  '[[obstacle]]\ntype = "circle"\ncenter = [140, 140]\nradius = 20\n'
                  f"[scenario]\ntarget = [250, 250]\nstarts = {starts}\n")
     out = tmp_path / "disc.json"
-    return out, [str(p), "--rules", str(rules), "--json", str(out)]
+    return out, [str(p), "--rules", str(rules), "--json", str(out), "--stack", "paper"]
+
+
+def _team_world(tmp_path, scenario=""):
+    p = tmp_path / "team.toml"
+    starts = [[20 + 12 * k, 20 + 9 * (k % 3), 0.785] for k in range(8)]
+    p.write_text("[world]\nsize = [300, 300]\nmax_steps = 1500\n"
+                 '[[obstacle]]\ntype = "circle"\ncenter = [150, 140]\nradius = 15\n'
+                 f"[scenario]\ntarget = [240, 240]\nstarts = {starts}\n{scenario}")
+    return p
+
+
+def _spread(output):
+    line = next(s for s in output.splitlines() if s.startswith("arrival spread:"))
+    return float(line.split()[2])
+
+
+def test_fzc_stack_is_the_default_and_paper_turns_it_off(tmp_path):
+    """Without --stack: lanes, the hold at 9 m and the three options, and the team
+    arrives together; --stack paper: the world as it stands, every option off."""
+    w = _team_world(tmp_path)
+    base = [str(w), "--rules", str(RULES / "trained")]
+    fzc = CliRunner().invoke(sim, base)
+    paper = CliRunner().invoke(sim, base + ["--stack", "paper"])
+    assert fzc.exit_code == 0 and paper.exit_code == 0, fzc.output + paper.output
+    head = fzc.output.splitlines()[0]
+    for said in ("stack fzc", "escape after 200 steps", "avoiding at v0 within 8 m",
+                 "seeking where the way is clear (8 m beside)",
+                 "stopping 0.5 m short of obstacles", "lanes from a 12 m ring",
+                 "waiting for the team 9 m out"):
+        assert said in head, head
+    head = paper.output.splitlines()[0]
+    assert "stack paper" in head
+    assert not any(s in head for s in ("escape", "avoiding at v0", "lanes", "waiting",
+                                       "stopping"))
+    assert "arrived: 8 of 8" in fzc.output and _spread(fzc.output) <= 1.0
+    assert _spread(paper.output) > 1.0  # the point approach: robots crowd round the target
+    # a flag replaces the stack's value; 0 turns an option off
+    off = CliRunner().invoke(sim, base + ["--escape-after", "0", "--seek-clear", "3"])
+    head = off.output.splitlines()[0]
+    assert "escape" not in head and "(3 m beside)" in head and "9 m out" in head
+
+
+def test_fzc_stack_keeps_what_the_world_file_says(tmp_path):
+    base = ["--rules", str(RULES / "trained"), "--robots", "2"]
+
+    def head(scenario, *extra):
+        r = CliRunner().invoke(sim, [str(_team_world(tmp_path, scenario)), *base, *extra])
+        assert r.exit_code == 0, r.output
+        return r.output.splitlines()[0]
+
+    h = head('approach = "point"\n')  # the world asks for the point approach
+    assert "lanes" not in h and "escape after 200" in h
+    lanes = 'approach = "lanes"\n'
+    assert "waiting for the team 7 m out" in head(lanes + "lane_hold = 7\n")
+    assert "waiting" not in head(lanes + "lane_hold = 0\n")  # no wait: as the world says
+    assert "waiting for the team 9 m out" in head(lanes)  # silent on the hold: fzc's
+    # d_miss 10: the ring widens to d_miss plus the turning radius at 1.5 v0 (14.3 m,
+    # rounded up), 9 m is inside the arrival circle: the hold is half-way, 12.5 m
+    h = head("d_miss = 10\n")
+    assert "lanes from a 15 m ring, waiting for the team 12.5 m out" in h
+    # the world sets a ring: kept (and warned about, as the world's key)
+    r = CliRunner().invoke(sim, [str(_team_world(tmp_path, lanes + "d_miss = 10\n"
+                                                 "lane_ring = 12\n")), *base])
+    assert r.exit_code == 0 and "lane_ring 12 m is less than" in r.output
+    assert "lanes from a 12 m ring, waiting for the team 11 m out" in r.output
+    assert "lanes from" in head("", "--approach", "lanes", "--stack", "paper")
+    assert "waiting" not in head("", "--approach", "lanes", "--stack", "paper")
+    assert "lanes" not in head("", "--approach", "point")
 
 
 def test_slow_within_reaches_the_episode(tmp_path):

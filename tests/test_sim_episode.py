@@ -486,3 +486,57 @@ def test_seek_clear_is_a_distance(ctl, bad):
 
     with pytest.raises(FzError, match=r"seek_clear is a distance >= 0 \(0: off\)"):
         run_episode(world(), ctl, Options(seek_clear=bad))
+
+
+# ------------------------------------------------------------------ guard
+
+
+def test_guard_stops_a_robot_short_of_a_wall_and_turns_it_in_place(ctl):
+    """Seeking straight through a wall, the robot passes through it without the guard
+    (2 collision steps); with guard 0.5 it never comes within radius + 0.5 m of it,
+    the steps it is stopped are counted, and in those it turns in place at the most."""
+    wall = "[[obstacle]]\ntype = \"segment\"\na = [30, 30]\nb = [30, 70]\n"
+    free = run_episode(world(wall), ctl, SEEK).robots[0]
+    assert free.collisions == 2 and free.blocked == 0
+    r = run_episode(world(wall), ctl, Options(switch="seek", coordination=False,
+                                              guard=0.5)).robots[0]
+    assert r.collisions == 0 and r.blocked > 0
+    assert r.min_clearance >= 1.0 - 1e-9
+    tr = r.trajectory
+    still = np.all(np.diff(tr[:, :2], axis=0) == 0.0, axis=1)
+    assert still.sum() == r.blocked
+    turned = np.abs(np.angle(np.exp(1j * np.diff(tr[:, 2]))))[still]
+    assert turned == pytest.approx(np.full(still.sum(), math.radians(10)))
+    # the paper's stack: the same run as before, bit for bit
+    again = run_episode(world(wall), ctl, Options(switch="seek", coordination=False))
+    assert np.array_equal(again.robots[0].trajectory, free.trajectory)
+
+
+@pytest.mark.parametrize("bad", [-0.5, math.nan])
+def test_guard_is_a_distance(ctl, bad):
+    from fzc.errors import FzError
+
+    with pytest.raises(FzError, match=r"guard is a distance >= 0 \(0: off\)"):
+        run_episode(world(), ctl, Options(guard=bad))
+
+
+def test_guard_keeps_every_robot_clear_in_clutter():
+    """Teams of 6 in generated clutter, the trained stack with FLC2 on: with guard
+    0.5 no robot that starts clear comes nearer than radius + 0.5 m to a fixed
+    obstacle at any pose (so, with steps of at most 0.75 m, not between poses
+    either); without it some do and collide. Seeds are drawn, not chosen."""
+    trained = Controllers.from_dir(RULES / "trained")
+    seeds = np.random.default_rng(11).integers(0, 10_000, 4)
+    hits = 0
+    for seed in seeds:
+        starts = [[20 + 9 * k, 20 + 7 * (k % 2), 0.785] for k in range(6)]
+        w = parse_world(
+            f"[world]\nsize = [250, 250]\nmax_steps = 1500\nseed = {seed}\n"
+            "[[generate]]\ncount = 40\nradius = [3, 9]\nregion = [40, 40, 210, 210]\n"
+            f"[scenario]\ntarget = [220, 220]\nstarts = {starts}\n")
+        plain = run_episode(w, trained, Options(), record=False)
+        hits += sum(r.collisions for r in plain.robots)
+        res = run_episode(w, trained, Options(guard=0.5), record=False)
+        for r in res.robots:
+            assert r.collisions == 0 and r.min_clearance >= 1.0 - 1e-9, (seed, r)
+    assert hits > 0  # the check bites: without the guard, robots touch obstacles

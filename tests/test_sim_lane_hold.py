@@ -322,7 +322,8 @@ def test_sim_lane_hold_flag(tmp_path):
     p.write_text("[world]\nsize = [300, 300]\n[lidar]\nsee_robots = false\n"
                  f"[scenario]\ntarget = [250, 250]\nstarts = {STARTS}\n")
     out = tmp_path / "team.json"
-    args = [str(p), "--rules", str(RULES), "--no-coordination", "--json", str(out)]
+    args = [str(p), "--rules", str(RULES), "--no-coordination", "--json", str(out),
+            "--stack", "paper"]
 
     def spread(extra):
         r = CliRunner().invoke(sim, args + extra)

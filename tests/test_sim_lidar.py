@@ -199,3 +199,24 @@ def test_centre_inside_a_polygon_reads_zero():
 def test_centre_inside_a_circle_reads_zero():
     L, clear, _ = scan(make(circs=[(1, 0, 3)]), 0.0, 0.0, 0.0)
     assert np.all(L == 0.0) and clear == 0.0
+
+
+SCRATCH = (np.empty((S + 1, 2)), np.empty(S))  # clearance's unused scan arrays
+
+
+def test_clearance_is_sense_clearance_without_the_scan():
+    """lidar.clearance (the guard's check) measures what sense's first return does,
+    obstacles and walls only, 0 inside a solid polygon; `within` only skips what is
+    farther than it."""
+    rng = np.random.default_rng(5)
+    square = [(40, 40, 60, 40), (60, 40, 60, 60), (60, 60, 40, 60), (40, 60, 40, 40)]
+    for w in (make(square, [(20, 70, 4)], solid=True), make(square, [(20, 70, 4)])):
+        for _ in range(200):
+            px, py = rng.uniform(0, 100, 2)
+            _, clear, _ = scan(w, px, py, rng.uniform(-math.pi, math.pi))
+            assert lidar.clearance(w, 0, px, py, 200.0, *SCRATCH) == pytest.approx(clear, abs=1e-12)
+            near = lidar.clearance(w, 0, px, py, 3.0, *SCRATCH)
+            assert near == pytest.approx(clear, abs=1e-12) or (clear > 3.0 and near > 3.0)
+    inside = make(square, solid=True)
+    assert lidar.clearance(inside, 0, 50.0, 50.0, 200.0, *SCRATCH) == 0.0
+    assert lidar.clearance(make(square), 0, 50.0, 50.0, 200.0, *SCRATCH) == pytest.approx(10.0)

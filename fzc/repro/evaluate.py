@@ -23,7 +23,9 @@
   "lanes"`, `lane_hold`; docs/worlds.md, "Waiting for the team"), with
   `escape_after` = `ESCAPE` (200 steps) against seek-avoid loops and
   `slow_within` = `SLOW` (8 m: avoiding at v0, the speed FLC1 trains at) and
-  `seek_clear` = `CLEAR` (8 m: seeking where the way is clear): groups
+  `seek_clear` = `CLEAR` (8 m: seeking where the way is clear) and `guard` =
+  `GUARD` (0.5 m: a move that would end that near an obstacle is not made; the
+  robot turns in place), fzc's stack (fzc/sim/stack.py, `fzc sim`'s default): groups
   "teams_held", "noise_held", "unseen_held"; and the same without noise with
   the robots seeing each other (fzc's default): "teams_held_seen",
   "unseen_held_seen".
@@ -59,12 +61,12 @@ class Plan:
     held: bool = True  # ... and along lanes, waiting for the team (HOLD m out), both ways
 
 
-HOLD = 9.0  # m: lane_hold of the "held" groups (inside the default 12 m lane ring)
-ESCAPE = 200  # steps: their escape_after (chosen on the development maps, docs/tuning.md)
-SLOW = 8.0  # m: their slow_within (chosen on the development maps, docs/tuning.md)
-CLEAR = 8.0  # m: their seek_clear (chosen on the development maps, docs/tuning.md)
+# the "held" groups run fzc's stack (fzc/sim/stack.py, `fzc sim`'s default): lane_hold
+# HOLD, escape_after ESCAPE, slow_within SLOW and seek_clear CLEAR, each chosen on the
+# development maps (docs/tuning.md)
+from ..sim.stack import CLEAR, ESCAPE, GUARD, HOLD, SLOW  # noqa: E402  (one place for the numbers)
 # the episode options a case's record carries (the "held" groups set them)
-SHOWN_OPTIONS = ("escape_after", "slow_within", "seek_clear")
+SHOWN_OPTIONS = ("escape_after", "slow_within", "seek_clear", "guard")
 
 
 def summary(res, world=None) -> Dict:
@@ -79,6 +81,7 @@ def summary(res, world=None) -> Dict:
          "arrived_clean": sum(r.arrived_step is not None and r.collisions == 0
                               for r in res.robots),
          "robot_contacts": sum(r.robot_contacts for r in res.robots),
+         "blocked": sum(r.blocked for r in res.robots),  # guard stops
          "spread": res.arrival_spread, "completion": res.completion_step,
          "steps": res.steps,
          "first": min((a for a in arr if a is not None), default=None),
@@ -254,7 +257,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
     worlds_dir = Path(worlds_dir)
     ctl = Controllers.from_dir(trained_dir)
     # the episode options of "*_held*"
-    held = Options(escape_after=ESCAPE, slow_within=SLOW, seek_clear=CLEAR)
+    held = Options(escape_after=ESCAPE, slow_within=SLOW, seek_clear=CLEAR, guard=GUARD)
     cases: List[Case] = []
 
     def add(group, wname, w, label, ctl_, opts, rules, noise=0.0):

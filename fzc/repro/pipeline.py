@@ -391,6 +391,9 @@ def notes(results: Dict) -> list:
                  + (f", avoiding at no more than v0 with something within "
                     f"{held[0]['slow_within']:g} m ahead" if held[0].get("slow_within") else "")
                  + (", seeking where the way is clear" if held[0].get("seek_clear") else "")
+                 + (f", stopping {held[0]['guard']:g} m short of obstacles "
+                    f"({sum(c.get('blocked', 0) for c in held)} guard stops)"
+                    if held[0].get("guard") else "")
                  + "): "
                  + _team_line(held) + ". The rendezvous times the last metres where FLC2 "
                  "alone does not (docs/worlds.md, \"Waiting for the team\"); the escape "
@@ -398,7 +401,10 @@ def notes(results: Dict) -> list:
                  "other.")
     if held_seen:
         N.append(f"**Waiting for the team, seeing each other** (the test and unseen maps, "
-                 f"{len(held_seen)} teams): " + _team_line(held_seen) + ". Seeing each other "
+                 f"{len(held_seen)} teams"
+                 + (f", {sum(c.get('blocked', 0) for c in held_seen)} guard stops"
+                    if held_seen[0].get("guard") else "")
+                 + "): " + _team_line(held_seen) + ". Seeing each other "
                  "the robots keep apart (few contacts), but a robot that steers round "
                  "teammates on its way in may not reach its own hold point, and the team "
                  "waits for it.")

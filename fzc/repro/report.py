@@ -252,12 +252,17 @@ def _held_target(results: Dict, group: str, what: str) -> List[Dict]:
     esc = cases[0].get("escape_after") or 0
     slow = cases[0].get("slow_within") or 0.0
     clear = cases[0].get("seek_clear") or 0.0
+    guard = cases[0].get("guard") or 0.0
     model = HELD_MODEL.format(sensing=sensing, hold=hold,
                               escape=(f", `--escape-after {esc}`" if esc else "")
                               + (f", `--slow-within {slow:g}`" if slow else "")
-                              + (f", `--seek-clear {clear:g}`" if clear else ""))
+                              + (f", `--seek-clear {clear:g}`" if clear else "")
+                              + (f", `--guard {guard:g}`" if guard else ""))
+    stops = (f", {sum(c.get('blocked', 0) for c in cases)} guard stops (steps a robot was "
+             f"stopped short of an obstacle)" if guard else "")
     return [_team_target(cases, f"{what}, {model}: arrival, no collisions, spread <= 1 step",
-                         f", {sum(c['robot_contacts'] for c in cases)} robot contacts in all")]
+                         f", {sum(c['robot_contacts'] for c in cases)} robot contacts in "
+                         f"all{stops}")]
 
 
 def _why(c: dict) -> str:
@@ -636,6 +641,11 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
           + (", and a robot the selector sends to avoid seeks instead while its way to "
              f"the target is clear, {held[0]['seek_clear']:g} m beside (`seek_clear`)"
              if held[0].get("seek_clear") else "")
+          + (f", and a move that would end within {held[0]['guard']:g} m of an obstacle "
+             "is not made: the robot turns in place instead (`guard`, a bumper's stop; "
+             f"{sum(c.get('blocked', 0) for c in held)} such steps in these teams, each "
+             "a collision the controllers would have made)" if held[0].get("guard") else "")
+          + ". This is fzc's stack, `fzc sim`'s default (docs/worlds.md, \"Two stacks\")"
           + ". Robot contacts are still counted; they are "
           "the overlaps of robots that drive through each other on the way in.")
         a("")

@@ -15,7 +15,9 @@ import click
 
 from ..cliutil import echo_diags, guarded, refuse_overwrite, write_atomic
 from ..errors import Diagnostic, FzError
-from .world_check import APPROACHES, MAX_STEPS, with_approach
+from .stack import CLEAR, DEFAULT_STACK, ESCAPE, GUARD, HOLD, OPTIONS, SLOW, STACKS
+from .stack import apply as apply_stack
+from .world_check import APPROACHES, MAX_STEPS
 
 
 def default_rules(world_path: str) -> Path:
@@ -54,37 +56,51 @@ def _write(path: str, text: str) -> None:
 @click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
               help="draw the map and the trajectories (PNG)")
 @click.option("--seed", type=int, default=None, help="replace [world] seed (clutter, noise)")
-@click.option("--escape-after", type=click.IntRange(min=0, max=MAX_STEPS), default=0,
-              show_default=True,
+@click.option("--stack", type=click.Choice(STACKS), default=DEFAULT_STACK, show_default=True,
+              help="fzc: lanes with the team waiting 9 m out, --escape-after 200, "
+                   "--slow-within 8, --seek-clear 8, --guard 0.5 wherever the world file "
+                   "and the flags are silent; paper: the world file as it stands, every "
+                   "option off")
+@click.option("--escape-after", type=click.IntRange(min=0, max=MAX_STEPS), default=None,
               help="a robot no nearer the target for N steps swaps its avoidance side, "
                    "or turns back to the target from a wall that leads away "
                    f"(0: off, the paper's selector; at most {MAX_STEPS}, the most steps "
-                   "a world runs)")
+                   f"a world runs; default: {ESCAPE} with --stack fzc, 0 with paper)")
 @click.option("--give-way", type=click.FloatRange(min=0), default=0.0, show_default=True,
               help="a robot with another within M metres ahead (60 deg either side) moves "
                    "at 0.5 v0 (0: off)", metavar="M")
-@click.option("--slow-within", type=click.FloatRange(min=0), default=0.0, show_default=True,
+@click.option("--slow-within", type=click.FloatRange(min=0), default=None,
               help="a robot avoiding with something within M metres ahead moves at no "
-                   "more than v0, the speed its avoidance was trained at (0: off)",
+                   "more than v0, the speed its avoidance was trained at (0: off; "
+                   f"default: {SLOW:g} with --stack fzc, 0 with paper)",
               metavar="M")
-@click.option("--seek-clear", type=click.FloatRange(min=0), default=0.0, show_default=True,
+@click.option("--seek-clear", type=click.FloatRange(min=0), default=None,
               help="a robot the selector sends to avoid seeks instead while the sector "
                    "toward its target is clear to it and the sectors beside it beyond M "
-                   "metres (0: off)", metavar="M")
+                   f"metres (0: off; default: {CLEAR:g} with --stack fzc, 0 with paper)",
+              metavar="M")
+@click.option("--guard", type=click.FloatRange(min=0), default=None, metavar="M",
+              help="a move that would end within M metres of an obstacle is not made: the "
+                   "robot turns in place until it is free (0: off; default: "
+                   f"{GUARD:g} with --stack fzc, 0 with paper)")
 @click.option("--see-robots/--no-see-robots", default=None,
               help="replace [lidar] see_robots: whether the robots show in each other's "
                    "scans (default: the world's, true unless it says otherwise)")
 @click.option("--approach", type=click.Choice(APPROACHES), default=None,
               help="replace [scenario] approach: every robot seeks the target (point, the "
-                   "paper's) or each comes in along its own lane round it (lanes)")
+                   "paper's) or each comes in along its own lane round it (lanes; the "
+                   "default with --stack fzc where the world does not say)")
 @click.option("--lane-hold", type=click.FloatRange(min=0), default=None, metavar="M",
               help="replace [scenario] lane_hold: with lanes, each robot waits in its lane "
                    "M metres from the target until the team is there, then all go in "
-                   "together (0: no wait)")
+                   "together (0: no wait; default with --stack fzc where the world does "
+                   f"not say: {HOLD:g})")
 @guarded(1)
-def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed,
-        escape_after, give_way, slow_within, seek_clear, see_robots, approach, lane_hold):
-    """Run WORLD.toml with the paper's control stack; print per-robot results."""
+def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed, stack,
+        escape_after, give_way, slow_within, seek_clear, guard, see_robots, approach,
+        lane_hold):
+    """Run WORLD.toml with fzc's control stack (--stack paper: the paper's); print
+    per-robot results."""
     from .scenario import Controllers, Options, run_episode
     from .world import load_world
 
@@ -95,21 +111,24 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     w = load_world(world, seed=seed)
     if robots is not None:
         w = w.with_robots(robots)
-    if approach is not None or lane_hold is not None or see_robots is not None:
-        w = with_approach(w, approach, lane_hold, see_robots)  # warnings as replaced
+    w = apply_stack(w, stack, approach, lane_hold, see_robots)
+    given = {"escape_after": escape_after, "slow_within": slow_within,
+             "seek_clear": seek_clear, "guard": guard}  # None: the stack's
+    opts = Options(switch=switch, coordination=not no_coordination, give_way=give_way,
+                   **{k: OPTIONS[stack][k] if v is None else v for k, v in given.items()})
     echo_diags(w.warnings)
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)
-    opts = Options(switch=switch, coordination=not no_coordination, escape_after=escape_after,
-                   give_way=give_way, slow_within=slow_within, seek_clear=seek_clear)
     res = run_episode(w, ctl, opts, record=bool(json_out or plot_out))
-    click.echo(f"{w.name}: {w.n_robots} robots, rules {rdir}, switch {switch}, "
+    click.echo(f"{w.name}: {w.n_robots} robots, rules {rdir}, stack {stack}, switch {switch}, "
                f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}"
-               + (f", escape after {escape_after} steps" if escape_after else "")
+               + (f", escape after {opts.escape_after} steps" if opts.escape_after else "")
                + (f", giving way within {give_way:g} m" if give_way else "")
-               + (f", avoiding at v0 within {slow_within:g} m" if slow_within else "")
-               + (f", seeking where the way is clear ({seek_clear:g} m beside)" if seek_clear
+               + (f", avoiding at v0 within {opts.slow_within:g} m" if opts.slow_within
                   else "")
+               + (f", seeking where the way is clear ({opts.seek_clear:g} m beside)"
+                  if opts.seek_clear else "")
+               + (f", stopping {opts.guard:g} m short of obstacles" if opts.guard else "")
                + ("" if w.lidar.see_robots else ", robots unseen by each other")
                + (f", lanes from a {w.scenario.lane_ring:g} m ring"
                   if w.scenario.approach == "lanes" else "")

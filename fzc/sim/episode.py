@@ -26,6 +26,8 @@ One step, all robots seeing the poses of the step's start:
      turn negated while the robot's side is swapped); its speed alpha_i v0
      (FLC2) or v0, and 0.5 v0 while it gives way (give_way) to a robot ahead,
      and at most v0 while it avoids with something within slow_within ahead;
+     with guard, a move that would end within guard of an obstacle or wall
+     (nearer than the robot is) is not made: the robot turns in place (`_guarded`);
      with [scenario] lane_hold, bounded by the hold (`_hold_speed`): off its lane
      never within a diameter of the hold circle, in it onto its hold point, 0 while it waits
      there for the team, and once the team goes in (`_release`) timed so that
@@ -57,7 +59,7 @@ FUZZY, HANDCODED, AVOID_ONLY, SEEK_ONLY = 0, 1, 2, 3
 B_AVOID, B_SEEK, B_AVOID_MIRRORED = 0, 1, 2
 # per-robot result columns: floats, ints
 F_ARRIVAL, F_FINAL_DIST, F_PATH, F_L7DEV, F_MIN_CLEAR, N_F = 0, 1, 2, 3, 4, 5
-I_COLLISIONS, I_CONTACTS, I_STEPS, I_SCANS, N_I = 0, 1, 2, 3, 4
+I_COLLISIONS, I_CONTACTS, I_STEPS, I_SCANS, I_BLOCKED, N_I = 0, 1, 2, 3, 4, 5
 
 
 @_nb
@@ -142,6 +144,38 @@ def _turning_back(b, Li):
     """A robot escape_after turned back goes on seeking while its target's bearing b
     is beyond 45 deg and nothing is within BACK_FRONT in its three middle sectors."""
     return abs(b) >= math.pi / 4 and _front(Li) >= BACK_FRONT
+
+
+@_nb
+def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls):
+    """guard: a move that would end within `guard` of an obstacle or wall (closer than
+    the robot is now) is not made; the robot turns in place at the most it can, to
+    the side its controller turned to (the side with more room when it asked for no
+    turn), and keeps that side while it stays blocked."""
+    reach = w.radius + guard
+    c1 = lidar.clearance(w, t + 1, x1, y1, reach + ds, u, Ls)
+    if c1 >= reach:
+        blk[i] = 0
+        return x1, y1, h1, ds
+    c0 = lidar.clearance(w, t + 1, X[i], Y[i], reach + ds, u, Ls)
+    if c1 >= c0:  # moving away, or along: let it
+        blk[i] = 0
+        return x1, y1, h1, ds
+    if blk[i] == 0:
+        if turn > 1e-9:
+            blk[i] = 1
+        elif turn < -1e-9:
+            blk[i] = -1
+        else:
+            S = Li.shape[0]
+            right = 0.0
+            lft = 0.0
+            for j in range(S // 2):
+                right += Li[j]
+                lft += Li[S - 1 - j]
+            blk[i] = 1 if lft >= right else -1
+    h = robots.wrap(H[i] + blk[i] * w.max_turn)
+    return X[i], Y[i], h, 0.0
 
 
 @_nb
@@ -317,6 +351,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     WS = np.empty(SELECT_W)
     W2 = np.empty(FLC2_W)
     left = np.zeros(n, np.bool_)  # arrived in this step
+    blk = np.zeros(n, np.int64)  # guard: the side a blocked robot turns to in place (+1 left)
     # escape_after: each robot's nearest D so far, steps since, avoidance side
     best = np.full(n, np.inf)
     stall = np.zeros(n, np.int64)
@@ -511,6 +546,11 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             if not active[i]:
                 continue
             x1, y1, h1, ds = robots.step(X[i], Y[i], H[i], turn[i], spd[i], w.dt, w.max_turn)
+            if o.guard > 0.0 and ds > 0.0:
+                x1, y1, h1, ds = _guarded(w, t, i, X, Y, H, turn[i], L[i], x1, y1, h1, ds,
+                                          o.guard, blk, u, Ls)
+                if ds == 0.0:
+                    resi[i, I_BLOCKED] += 1
             s = robots.crossing(X[i], Y[i], x1, y1, tx, ty, w.d_miss)
             if s >= 0.0:
                 x1 = X[i] + s * (x1 - X[i])

@@ -186,6 +186,68 @@ def disc_centre(w, t, c):
 
 
 @_nb
+def _obstacles(w, t, px, py, h, within, fill, u, L):
+    """One pass over the obstacles and walls at step t from (px, py): (clearance in all
+    directions, whether the point is inside a solid one). Those farther than `within`
+    along x or y are skipped. With `fill`, the sectors L take each one's nearest
+    reading as well (the sector boundaries u from `boundaries`, for the exact model)."""
+    S = L.shape[0]
+    exact = w.model == 0
+    clear = math.inf
+    inside = False
+    for g in range(w.grp.shape[0]):
+        s0, s1, solid = w.grp[g, 0], w.grp[g, 1], w.grp[g, 3]
+        ox, oy, gx, gy = group_gap(w, t, g, px, py)
+        if gx > within or gy > within:
+            continue
+        odd = False
+        for s in range(s0, s1):
+            ax, ay = w.seg[s, 0] + ox - px, w.seg[s, 1] + oy - py
+            bx, by = w.seg[s, 2] + ox - px, w.seg[s, 3] + oy - py
+            if fill and exact:
+                d = segment_exact(ax, ay, bx, by, u, S, L)
+            else:
+                if fill:
+                    segment_rays(ax, ay, bx, by, h, w.fov, S, w.rays, L)
+                d = segment_distance(ax, ay, bx, by)
+            if d < clear:
+                clear = d
+            if solid and (ay > 0.0) != (by > 0.0):  # crossing number at the point
+                if 0.0 < ax + (0.0 - ay) * (bx - ax) / (by - ay):
+                    odd = not odd
+        if odd:
+            inside = True
+    for c in range(w.circ.shape[0]):
+        cx, cy = disc_centre(w, t, c)
+        cx -= px
+        cy -= py
+        r = w.circ[c, 2]
+        if abs(cx) - r > within or abs(cy) - r > within:
+            continue
+        if fill and exact:
+            d = disc_exact(cx, cy, r, u, S, L)
+        else:
+            if fill:
+                disc_rays(cx, cy, r, h, w.fov, S, w.rays, L)
+            d = math.sqrt(cx * cx + cy * cy) - r
+        if d < clear:
+            clear = d
+    return clear, inside
+
+
+@_nb
+def clearance(w, t, px, py, within, u, L):
+    """The clearance of the point (px, py) to the obstacles and walls at step t (0
+    inside a solid one), as `sense` measures it, without a scan (u and L are only
+    passed through); obstacles farther than `within` along x or y are skipped (the
+    result is then at least min(it, within))."""
+    clear, inside = _obstacles(w, t, px, py, 0.0, within, False, u, L)
+    if inside:
+        return 0.0
+    return max(clear, 0.0)
+
+
+@_nb
 def sense(w, t, px, py, h, me, X, Y, active, u, L, hidden=None):
     """Fill L (sectors) for a robot at (px, py, h) at step t, with the world w
     (see scenario.Arrays) and the other active robots as discs (unless the
@@ -201,43 +263,7 @@ def sense(w, t, px, py, h, me, X, Y, active, u, L, hidden=None):
         L[j] = rng
     if exact:
         boundaries(h, w.fov, S, u)
-    clear = math.inf
-    inside = False
-    for g in range(w.grp.shape[0]):
-        s0, s1, solid = w.grp[g, 0], w.grp[g, 1], w.grp[g, 3]
-        ox, oy, gx, gy = group_gap(w, t, g, px, py)
-        if gx > cull or gy > cull:
-            continue
-        odd = False
-        for s in range(s0, s1):
-            ax, ay = w.seg[s, 0] + ox - px, w.seg[s, 1] + oy - py
-            bx, by = w.seg[s, 2] + ox - px, w.seg[s, 3] + oy - py
-            if exact:
-                d = segment_exact(ax, ay, bx, by, u, S, L)
-            else:
-                segment_rays(ax, ay, bx, by, h, w.fov, S, w.rays, L)
-                d = segment_distance(ax, ay, bx, by)
-            if d < clear:
-                clear = d
-            if solid and (ay > 0.0) != (by > 0.0):  # crossing number at the centre
-                if 0.0 < ax + (0.0 - ay) * (bx - ax) / (by - ay):
-                    odd = not odd
-        if odd:
-            inside = True
-    for c in range(w.circ.shape[0]):
-        cx, cy = disc_centre(w, t, c)
-        cx -= px
-        cy -= py
-        r = w.circ[c, 2]
-        if abs(cx) - r > cull or abs(cy) - r > cull:
-            continue
-        if exact:
-            d = disc_exact(cx, cy, r, u, S, L)
-        else:
-            disc_rays(cx, cy, r, h, w.fov, S, w.rays, L)
-            d = math.sqrt(cx * cx + cy * cy) - r
-        if d < clear:
-            clear = d
+    clear, inside = _obstacles(w, t, px, py, h, cull, True, u, L)
     near = math.inf
     for k in range(X.shape[0]):
         if k == me or not active[k]:

@@ -16,8 +16,8 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .episode import (F_ARRIVAL, F_FINAL_DIST, F_L7DEV, F_MIN_CLEAR, F_PATH, I_COLLISIONS,
-                      I_CONTACTS, I_SCANS, I_STEPS)
+from .episode import (F_ARRIVAL, F_FINAL_DIST, F_L7DEV, F_MIN_CLEAR, F_PATH, I_BLOCKED,
+                      I_COLLISIONS, I_CONTACTS, I_SCANS, I_STEPS)
 
 BEHAVIOURS = ("avoid", "seek", "avoid-mirrored")
 
@@ -51,6 +51,7 @@ class RobotResult:
     lidar: Optional[np.ndarray] = None  # (T_i, sectors): the scan each move used
     speed: Optional[np.ndarray] = None  # (T_i,) m/s
     behaviour: Optional[np.ndarray] = None  # (T_i,) 0 avoid, 1 seek, 2 mirrored avoid
+    blocked: int = 0  # steps the guard stopped it short of an obstacle (Options.guard)
 
     def to_json(self) -> dict:
         d = {"start": [float(v) for v in self.start]}
@@ -63,7 +64,7 @@ class RobotResult:
                  robot_contacts=self.robot_contacts, path_length=self.path_length,
                  final_distance=self.final_distance,
                  min_clearance=self.min_clearance if math.isfinite(self.min_clearance) else None,
-                 steps=self.steps)
+                 steps=self.steps, blocked=self.blocked)
         return d
 
 
@@ -84,7 +85,8 @@ class EpisodeResult:
                             robot_contacts=int(resi[i, I_CONTACTS]),
                             path_length=float(resf[i, F_PATH]),
                             final_distance=float(resf[i, F_FINAL_DIST]),
-                            min_clearance=float(resf[i, F_MIN_CLEAR]), steps=Ti)
+                            min_clearance=float(resf[i, F_MIN_CLEAR]), steps=Ti,
+                            blocked=int(resi[i, I_BLOCKED]))
             if rec is not None:
                 traj, scan, spd, beh = rec
                 r.trajectory = traj[:Ti + 1, i].copy()
@@ -117,6 +119,7 @@ class EpisodeResult:
                 "arrived": sum(a is not None for a in self.arrivals),
                 "collisions": sum(r.collisions for r in self.robots),
                 "robot_contacts": sum(r.robot_contacts for r in self.robots),
+                "blocked": sum(r.blocked for r in self.robots),
                 "robots": [r.to_json() for r in self.robots]}
 
     def dumps(self) -> str:
@@ -139,7 +142,9 @@ class EpisodeResult:
         k = sum(a is not None for a in self.arrivals)
         out.append(f"arrived: {k} of {n}; steps run: {self.steps}; collisions: "
                    f"{sum(r.collisions for r in self.robots)}; robot contacts: "
-                   f"{sum(r.robot_contacts for r in self.robots)}")
+                   f"{sum(r.robot_contacts for r in self.robots)}"
+                   + (f"; guard stops: {b}" if (b := sum(r.blocked for r in self.robots))
+                      else ""))
         if self.all_arrived:
             out.append(f"arrival spread: {self.arrival_spread:.2f} steps; completion step: "
                        f"{self.completion_step:.2f}")
@@ -160,6 +165,7 @@ class PopulationResult:
         self.min_clearance = resf[:, :, F_MIN_CLEAR]
         self.collisions = resi[:, :, I_COLLISIONS]
         self.robot_contacts = resi[:, :, I_CONTACTS]
+        self.blocked = resi[:, :, I_BLOCKED]  # steps the guard stopped each robot
         self.robot_steps = resi[:, :, I_STEPS]  # moves each robot made
         self.scans = resi[:, :, I_SCANS]  # scans each robot acted on
         self.steps = steps  # (P,) steps the episode ran

@@ -70,6 +70,16 @@ class Options:
     the obstacle is no longer in the way, as a Bug algorithm does, where the trained
     selector, which reads "very near" out to some 25 m, would follow it on round
     (docs/tuning.md, "Leaving the boundary when the way is clear").
+    guard (m; 0, the paper's, is off): a move that would end within this distance of
+    an obstacle or wall, nearer than the robot is now, is not made; the robot turns
+    in place at its most, to the side its controller asked for (the side with more
+    room when it asked for no turn), until the move is free, as a bumper or a laser
+    scanner's protective field stops a real one. It reads the world's geometry at
+    the move's end, not the 7-sector scan, and no lidar noise reaches it. With
+    guard >= 0.5 m and a step of at most 0.75 m (1.5 v0 dt) a robot that starts that
+    clear never touches a fixed obstacle, between poses either (docs/worlds.md,
+    "Stopping short of obstacles"). The steps it stops a robot are counted
+    (`blocked`).
     """
 
     switch: str = "fuzzy"
@@ -85,6 +95,7 @@ class Options:
     give_way_angle: float = 60.0
     slow_within: float = 0.0
     seek_clear: float = 0.0
+    guard: float = 0.0
 
     def numbers(self, avoid_scale: float) -> Opts:
         if self.switch not in SWITCHES:
@@ -107,6 +118,8 @@ class Options:
             raise FzError(f"slow_within is a distance >= 0 (0: off), not {self.slow_within!r}")
         if not self.seek_clear >= 0:
             raise FzError(f"seek_clear is a distance >= 0 (0: off), not {self.seek_clear!r}")
+        if not self.guard >= 0:
+            raise FzError(f"guard is a distance >= 0 (0: off), not {self.guard!r}")
         nan = math.nan
         return Opts(switch=SWITCHES[self.switch], coordination=bool(self.coordination),
                     theta_max_adj=math.radians(self.theta_max_adj),
@@ -118,7 +131,8 @@ class Options:
                     escape_margin=float(self.escape_margin),
                     give_way=float(self.give_way),
                     give_way_angle=math.radians(self.give_way_angle),
-                    slow_within=float(self.slow_within), seek_clear=float(self.seek_clear))
+                    slow_within=float(self.slow_within), seek_clear=float(self.seek_clear),
+                    guard=float(self.guard))
 
 
 def _sim_hash() -> str:

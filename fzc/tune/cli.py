@@ -5,7 +5,7 @@
              [--iters N] [--seed S] [--out OUT.fz] [--front DIR]
              [--checkpoint FILE] [--resume] [--workers N] [--scheduler ADDRESS]
              [--give-way M] [--escape-after N] [--slow-within M] [--seek-clear M]
-             [--quiet]
+             [--guard M] [--quiet]
 
 Exit codes: 0 done; 1 bad input (a missing world, a phase that does not fit
 the rule file, no tunable parameters, another run's checkpoint, ...), printed
@@ -149,11 +149,15 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
               metavar="M", help="train with robots seeking where the way to the target is "
                                 "clear (fzc sim --seek-clear; phases select and "
                                 "coordinate; 0: off)")
+@click.option("--guard", type=click.FloatRange(min=0), default=0.0, show_default=True,
+              metavar="M", help="train with robots that stop short of obstacles and turn in "
+                                "place (fzc sim --guard; phases select and coordinate; "
+                                "0: off)")
 @click.option("-q", "--quiet", is_flag=True, help="print nothing but errors")
 @guarded(1)
 def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm, pop, iters,
          seed, out, front_dir, checkpoint, resume, workers, scheduler, give_way, escape_after,
-         slow_within, seek_clear, quiet):
+         slow_within, seek_clear, guard, quiet):
     """Tune RULES.fz's parameters in one training phase (paper section IV)."""
     from ..sim.cli import default_rules
     from . import progress as prog
@@ -194,7 +198,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
 
     spec = ProblemSpec.from_files(phase_name, rules_file, worlds, rdir, system, aggregate,
                                   {"give_way": give_way, "escape_after": escape_after,
-                                   "slow_within": slow_within, "seek_clear": seek_clear})
+                                   "slow_within": slow_within, "seek_clear": seek_clear,
+                                   "guard": guard})
     problem = spec.build()
     if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box
         echo_diags([d for w in problem.worlds for d in w.warnings]

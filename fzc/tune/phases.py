@@ -91,7 +91,8 @@ PHASES: Dict[str, Phase] = {
 EPISODE_OPTIONS = {"give_way": ("select", "coordinate"),
                    "escape_after": ("select", "coordinate"),
                    "slow_within": ("coordinate",),  # FLC2 off (phase select): always v0
-                   "seek_clear": ("select", "coordinate")}
+                   "seek_clear": ("select", "coordinate"),
+                   "guard": ("select", "coordinate")}  # phase avoid ends at D_min instead
 
 
 def episode_options(phase_name: str, opts: Dict) -> Tuple[Tuple[str, float], ...]:

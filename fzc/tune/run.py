@@ -320,7 +320,8 @@ def header(problem, cfg: RunConfig, F_row, index: Optional[int] = None) -> Dict[
         h["aggregate"] = (f"{problem.spec.aggregate} of each objective over the "
                           f"{len(worlds)} worlds")
     if problem.spec.episode:
-        units = {"give_way": "m", "escape_after": "steps", "slow_within": "m", "seek_clear": "m"}
+        units = {"give_way": "m", "escape_after": "steps", "slow_within": "m", "seek_clear": "m",
+                 "guard": "m"}
         h["episode"] = ", ".join(f"{n} {v:g} {units.get(n, '')}".rstrip()
                                  for n, v in problem.spec.episode)
     h.update({"algorithm": cfg.algorithm,
