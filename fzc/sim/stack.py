@@ -28,9 +28,10 @@ training (`fzc tune`): the stack is a choice of `fzc sim` and of the report.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import replace
 from typing import Optional
+
+from ._toml import tomllib
 
 STACKS = ("fzc", "paper")
 DEFAULT_STACK = "fzc"

@@ -11,7 +11,6 @@ table at fault where it can be found), never a traceback.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
@@ -19,6 +18,7 @@ from typing import Optional, Tuple
 
 from ..errors import Diagnostic, FzError
 from ..parse import decode
+from ._toml import tomllib
 from .reader import Source
 
 Point = Tuple[float, float]
