@@ -41,7 +41,8 @@ FRESH_OFFSETS = (5000, 6000, 7000, 8000)  # ... and of the maps that check a cho
 
 
 def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_hold=0.0,
-          escape_after=0, lane_wait=None, slow_within=0.0, seek_clear=0.0, guard=0.0):
+          escape_after=0, lane_wait=None, slow_within=0.0, seek_clear=0.0, guard=0.0,
+          guard_robots=False):
     """(label, world, Options) for each team (see_robots: [lidar] see_robots;
     give_way, escape_after, slow_within, seek_clear: the episode options; lane_hold: along lanes,
     waiting that far out; lane_wait: the hold's limit, None for the world's)."""
@@ -58,7 +59,7 @@ def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_h
                 w = replace(w, scenario=replace(w.scenario, lane_wait=lane_wait))
         out.append((label, w, replace(o, give_way=give_way, escape_after=escape_after,
                                       slow_within=slow_within, seek_clear=seek_clear,
-                                      guard=guard)))
+                                      guard=guard, guard_robots=guard_robots)))
     return out
 
 
@@ -132,6 +133,9 @@ def main(argv=None) -> int:
     ap.add_argument("--guard", type=float, default=0.0, metavar="M",
                     help="Options(guard=M): a move ending within M m of an obstacle is not "
                          "made; the robot turns in place")
+    ap.add_argument("--guard-robots", action="store_true",
+                    help="Options(guard_robots=True): the guard stops moves for robots ahead "
+                         "that the mover sees, too")
     args = ap.parse_args(argv)
     only = tuple(g for g in args.only.split(",") if g)
     from fzc.errors import FzError
@@ -140,7 +144,8 @@ def main(argv=None) -> int:
         team_cases = cases(only, see_robots=not args.no_see_robots, give_way=args.give_way,
                            lane_hold=args.lane_hold, escape_after=args.escape_after,
                            lane_wait=args.lane_wait, slow_within=args.slow_within,
-                           seek_clear=args.seek_clear, guard=args.guard)
+                           seek_clear=args.seek_clear, guard=args.guard,
+                           guard_robots=args.guard_robots)
     except FzError as e:
         print(e, file=sys.stderr)
         return 1

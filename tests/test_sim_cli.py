@@ -256,6 +256,21 @@ def test_fzc_stack_is_the_default_and_paper_turns_it_off(tmp_path):
     assert "escape" not in head and "(3 m beside)" in head and "9 m out" in head
 
 
+def test_guard_robots_flag(tmp_path):
+    """--guard-robots is off by default, says so in the header when on, and with the
+    paper's stack (no guard) is an error that names the flag it needs."""
+    w = _team_world(tmp_path)
+    base = [str(w), "--rules", str(RULES / "trained")]
+    plain = CliRunner().invoke(sim, base)
+    assert "robots ahead" not in plain.output.splitlines()[0]
+    on = CliRunner().invoke(sim, base + ["--guard-robots"])
+    assert on.exit_code == 0, on.output
+    assert "stopping 0.5 m short of obstacles and of robots ahead" in on.output
+    bad = CliRunner().invoke(sim, base + ["--guard-robots", "--stack", "paper"])
+    assert bad.exit_code == 1 and "Traceback" not in bad.output
+    assert "--guard-robots needs a guard to stop moves by: --guard M" in bad.output
+
+
 def test_fzc_stack_keeps_what_the_world_file_says(tmp_path):
     base = ["--rules", str(RULES / "trained"), "--robots", "2"]
 

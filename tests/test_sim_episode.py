@@ -540,3 +540,56 @@ def test_guard_keeps_every_robot_clear_in_clutter():
         for r in res.robots:
             assert r.collisions == 0 and r.min_clearance >= 1.0 - 1e-9, (seed, r)
     assert hits > 0  # the check bites: without the guard, robots touch obstacles
+
+
+def _tailing(see=True):
+    """Two robots seeking one target along one line, the rear one 4 m behind: FLC2
+    speeds the farther one up, and seeking alone (no avoidance) it runs into the other."""
+    return parse_world("[world]\nsize = [300, 100]\nmax_steps = 800\n"
+                       + ("" if see else "[lidar]\nsee_robots = false\n")
+                       + "[scenario]\ntarget = [250, 50]\nstarts = [[10, 50, 0], [14, 50, 0]]\n")
+
+
+def _gaps(res):
+    a, b = (r.trajectory for r in res.robots)
+    m = min(len(a), len(b))
+    return np.hypot(*(a[:m, :2] - b[:m, :2]).T), a[:m], b[:m]
+
+
+def test_guard_robots_keeps_robots_apart_giving_the_one_ahead_the_way(ctl):
+    """Seek only, FLC2 on: without guard_robots the robots overlap (contacts) and the
+    obstacle guard does nothing about it; with it neither robot's centre comes within
+    a diameter of the other's, both arrive, and the two are never stopped in one
+    step (the one nearer the target has the right of way)."""
+    seek = Options(switch="seek")
+    plain = run_episode(_tailing(), ctl, seek)
+    assert all(r.robot_contacts > 0 for r in plain.robots)
+    obst = run_episode(_tailing(), ctl, Options(switch="seek", guard=0.5))
+    assert np.array_equal(obst.robots[0].trajectory, plain.robots[0].trajectory)
+    res = run_episode(_tailing(), ctl, Options(switch="seek", guard=0.5, guard_robots=True))
+    gap, a, b = _gaps(res)
+    assert gap.min() >= 1.0 and all(r.robot_contacts == 0 for r in res.robots)
+    assert all(r.arrived_step is not None for r in res.robots)
+    assert sum(r.blocked for r in res.robots) > 0
+    still_a = np.all(np.diff(a[:, :2], axis=0) == 0.0, axis=1)
+    still_b = np.all(np.diff(b[:, :2], axis=0) == 0.0, axis=1)
+    assert still_a.any() and still_b.any()  # each is behind at some point
+    assert not (still_a & still_b).any()
+
+
+def test_guard_robots_stops_only_for_robots_the_scan_shows(ctl):
+    """With [lidar] see_robots = false the robots are not in each other's scans, so
+    guard_robots leaves the run as the obstacle guard alone has it, bit for bit."""
+    o = Options(switch="seek", guard=0.5)
+    base = run_episode(_tailing(see=False), ctl, o)
+    res = run_episode(_tailing(see=False), ctl, Options(switch="seek", guard=0.5,
+                                                        guard_robots=True))
+    for r0, r1 in zip(base.robots, res.robots):
+        assert np.array_equal(r0.trajectory, r1.trajectory) and r1.robot_contacts > 0
+
+
+def test_guard_robots_needs_a_guard(ctl):
+    from fzc.errors import FzError
+
+    with pytest.raises(FzError, match="guard_robots needs a guard distance > 0"):
+        run_episode(world(), ctl, Options(guard_robots=True))

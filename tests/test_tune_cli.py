@@ -399,7 +399,12 @@ def test_episode_options_are_checked():
              "Invalid value for '--slow-within'"),
             (["--phase", "avoid", "--seek-clear", "8"], 1,
              "--seek-clear means nothing in phase avoid (the avoidance controller runs "
-             "alone there): it goes with phases select and coordinate")):
+             "alone there): it goes with phases select and coordinate"),
+            (["--phase", "select", "--guard", "0.5", "--guard-robots"], 1,
+             "--guard-robots means nothing in phase select (its worlds have one robot): "
+             "it goes with phase coordinate"),
+            (["--phase", "coordinate", "--guard-robots"], 1,
+             "--guard-robots needs a guard to stop moves by: --guard M")):
         phase = extra[1]
         argv = ["tune", str(RULES / FILES[phase]), "--world", str(WORLDS / WORLD[phase]),
                 "--rules", str(RULES), "--pop", "4", "--iters", "1", *extra]
@@ -414,5 +419,7 @@ def test_the_resume_command_repeats_the_episode_options():
     cfg = RunConfig("mgapso", pop=4, iters=2, seed=1)
     cmd = _resume_command("r.fz", "coordinate", ["a.toml"], "rules", None, cfg, "o.fz", None,
                           "o.ck.json", None, None, "mean",
-                          (("escape_after", 60), ("give_way", 2.123456789)))
-    assert "--world a.toml --escape-after 60 --give-way 2.123456789 --rules rules" in cmd
+                          (("escape_after", 60), ("give_way", 2.123456789), ("guard", 0.5),
+                           ("guard_robots", True)))
+    assert ("--world a.toml --escape-after 60 --give-way 2.123456789 --guard 0.5 "
+            "--guard-robots --rules rules") in cmd

@@ -83,6 +83,10 @@ def _write(path: str, text: str) -> None:
               help="a move that would end within M metres of an obstacle is not made: the "
                    "robot turns in place until it is free (0: off; default: "
                    f"{GUARD:g} with --stack fzc, 0 with paper)")
+@click.option("--guard-robots", is_flag=True,
+              help="the guard stops a move for a robot ahead too: one nearer the target, "
+                   "in the mover's scan, that the move would end within the guard distance "
+                   "of (off by default; not in a robot's lane)")
 @click.option("--see-robots/--no-see-robots", default=None,
               help="replace [lidar] see_robots: whether the robots show in each other's "
                    "scans (default: the world's, true unless it says otherwise)")
@@ -97,8 +101,8 @@ def _write(path: str, text: str) -> None:
                    f"not say: {HOLD:g})")
 @guarded(1)
 def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed, stack,
-        escape_after, give_way, slow_within, seek_clear, guard, see_robots, approach,
-        lane_hold):
+        escape_after, give_way, slow_within, seek_clear, guard, guard_robots, see_robots,
+        approach, lane_hold):
     """Run WORLD.toml with fzc's control stack (--stack paper: the paper's); print
     per-robot results."""
     from .scenario import Controllers, Options, run_episode
@@ -115,7 +119,11 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     given = {"escape_after": escape_after, "slow_within": slow_within,
              "seek_clear": seek_clear, "guard": guard}  # None: the stack's
     opts = Options(switch=switch, coordination=not no_coordination, give_way=give_way,
+                   guard_robots=guard_robots,
                    **{k: OPTIONS[stack][k] if v is None else v for k, v in given.items()})
+    if guard_robots and not opts.guard:
+        raise FzError("--guard-robots needs a guard to stop moves by: --guard M (the "
+                      "paper's stack has none)")
     echo_diags(w.warnings)
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)
@@ -129,6 +137,7 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
                + (f", seeking where the way is clear ({opts.seek_clear:g} m beside)"
                   if opts.seek_clear else "")
                + (f", stopping {opts.guard:g} m short of obstacles" if opts.guard else "")
+               + (" and of robots ahead" if opts.guard_robots else "")
                + ("" if w.lidar.see_robots else ", robots unseen by each other")
                + (f", lanes from a {w.scenario.lane_ring:g} m ring"
                   if w.scenario.approach == "lanes" else "")

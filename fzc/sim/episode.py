@@ -27,7 +27,8 @@ One step, all robots seeing the poses of the step's start:
      (FLC2) or v0, and 0.5 v0 while it gives way (give_way) to a robot ahead,
      and at most v0 while it avoids with something within slow_within ahead;
      with guard, a move that would end within guard of an obstacle or wall
-     (nearer than the robot is) is not made: the robot turns in place (`_guarded`);
+     (nearer than the robot is) is not made: the robot turns in place (`_guarded`),
+     and with guard_robots one that would end within guard of a robot ahead it sees;
      with [scenario] lane_hold, bounded by the hold (`_hold_speed`): off its lane
      never within a diameter of the hold circle, in it onto its hold point, 0 while it waits
      there for the team, and once the team goes in (`_release`) timed so that
@@ -147,18 +148,41 @@ def _turning_back(b, Li):
 
 
 @_nb
-def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls):
+def _robot_in_the_way(i, X, Y, x1, y1, active, seen, D, reach):
+    """guard_robots: whether the move of robot i to (x1, y1) ends within `reach` of the
+    edge of a robot it sees (`seen`) that is nearer the target (D; the lower index on a
+    tie), and nearer that robot than robot i is now."""
+    for k in range(X.shape[0]):
+        if k == i or not active[k] or not seen[k]:
+            continue
+        if not (D[k] < D[i] or (D[k] == D[i] and k < i)):
+            continue  # the robot ahead has the right of way: never both stopped
+        dx1, dy1 = X[k] - x1, Y[k] - y1
+        d1 = math.sqrt(dx1 * dx1 + dy1 * dy1)
+        if d1 < reach:
+            dx0, dy0 = X[k] - X[i], Y[k] - Y[i]
+            if d1 < math.sqrt(dx0 * dx0 + dy0 * dy0):
+                return True
+    return False
+
+
+@_nb
+def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls, robots_too,
+             active, seen, D):
     """guard: a move that would end within `guard` of an obstacle or wall (closer than
-    the robot is now) is not made; the robot turns in place at the most it can, to
-    the side its controller turned to (the side with more room when it asked for no
-    turn), and keeps that side while it stays blocked."""
+    the robot is now), or with `robots_too` of a robot ahead (`_robot_in_the_way`), is
+    not made; the robot turns in place at the most it can, to the side its
+    controller turned to (the side with more room when it asked for no turn), and
+    keeps that side while it stays blocked."""
     reach = w.radius + guard
     c1 = lidar.clearance(w, t + 1, x1, y1, reach + ds, u, Ls)
-    if c1 >= reach:
-        blk[i] = 0
-        return x1, y1, h1, ds
-    c0 = lidar.clearance(w, t + 1, X[i], Y[i], reach + ds, u, Ls)
-    if c1 >= c0:  # moving away, or along: let it
+    stop = False
+    if c1 < reach:
+        c0 = lidar.clearance(w, t + 1, X[i], Y[i], reach + ds, u, Ls)
+        stop = c1 < c0  # else moving away, or along: let it
+    if not stop and robots_too:
+        stop = _robot_in_the_way(i, X, Y, x1, y1, active, seen, D, w.radius + reach)
+    if not stop:
         blk[i] = 0
         return x1, y1, h1, ds
     if blk[i] == 0:
@@ -372,6 +396,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     holds = lanes and w.lane_hold > 0.0
     waiting = np.zeros(n, np.bool_)  # after the team goes in: those that went together
     hid = np.zeros(n, np.bool_)  # left out of the others' scans: those waiting, until they go
+    seen = np.ones(n, np.bool_)  # ... and those in them (guard_robots)
     released = False
     first_wait = -1  # the step the first robot began to wait
     gain = -1  # the last step a robot on its way came nearer than its nearest so far
@@ -415,6 +440,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
         # 1. sense
         for i in range(n):  # lane_hold: a robot waiting on its hold point is out of the scans
             hid[i] = waiting[i] and not released
+            seen[i] = not hid[i]
         for i in range(n):
             if not active[i]:
                 continue
@@ -548,7 +574,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             x1, y1, h1, ds = robots.step(X[i], Y[i], H[i], turn[i], spd[i], w.dt, w.max_turn)
             if o.guard > 0.0 and ds > 0.0:
                 x1, y1, h1, ds = _guarded(w, t, i, X, Y, H, turn[i], L[i], x1, y1, h1, ds,
-                                          o.guard, blk, u, Ls)
+                                          o.guard, blk, u, Ls,
+                                          o.guard_robots and w.see_robots and not inb[i],
+                                          active, seen, D)
                 if ds == 0.0:
                     resi[i, I_BLOCKED] += 1
             s = robots.crossing(X[i], Y[i], x1, y1, tx, ty, w.d_miss)

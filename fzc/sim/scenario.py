@@ -80,6 +80,16 @@ class Options:
     clear never touches a fixed obstacle, between poses either (docs/worlds.md,
     "Stopping short of obstacles"). The steps it stops a robot are counted
     (`blocked`).
+    guard_robots (off by default; needs guard): the guard stops a move for robots
+    too: one that would end within guard of another robot, nearer than the mover is
+    now. Only for robots the mover's lidar shows (`[lidar] see_robots`, and not one
+    waiting on its hold point, which the others' scans leave out), only for one
+    nearer the target than the mover (by D_i, the index breaking ties: the robot
+    ahead has the right of way, so two never stop for each other), and not while
+    the mover is in its lane (`approach = "lanes"`), where the rendezvous times the
+    team. It reads the other robots' poses at the step's start, as the scan does
+    (those that moved before it in the step, at their new ones). See docs/tuning.md,
+    "Stopping short of robots".
     """
 
     switch: str = "fuzzy"
@@ -96,6 +106,7 @@ class Options:
     slow_within: float = 0.0
     seek_clear: float = 0.0
     guard: float = 0.0
+    guard_robots: bool = False
 
     def numbers(self, avoid_scale: float) -> Opts:
         if self.switch not in SWITCHES:
@@ -120,6 +131,11 @@ class Options:
             raise FzError(f"seek_clear is a distance >= 0 (0: off), not {self.seek_clear!r}")
         if not self.guard >= 0:
             raise FzError(f"guard is a distance >= 0 (0: off), not {self.guard!r}")
+        if self.guard_robots not in (True, False):
+            raise FzError(f"guard_robots is true or false, not {self.guard_robots!r}")
+        if self.guard_robots and not self.guard > 0:
+            raise FzError("guard_robots needs a guard distance > 0 (it stops moves for "
+                          "robots as the guard does for obstacles)")
         nan = math.nan
         return Opts(switch=SWITCHES[self.switch], coordination=bool(self.coordination),
                     theta_max_adj=math.radians(self.theta_max_adj),
@@ -132,7 +148,7 @@ class Options:
                     give_way=float(self.give_way),
                     give_way_angle=math.radians(self.give_way_angle),
                     slow_within=float(self.slow_within), seek_clear=float(self.seek_clear),
-                    guard=float(self.guard))
+                    guard=float(self.guard), guard_robots=bool(self.guard_robots))
 
 
 def _sim_hash() -> str:

@@ -5,7 +5,7 @@
              [--iters N] [--seed S] [--out OUT.fz] [--front DIR]
              [--checkpoint FILE] [--resume] [--workers N] [--scheduler ADDRESS]
              [--give-way M] [--escape-after N] [--slow-within M] [--seek-clear M]
-             [--guard M] [--quiet]
+             [--guard M] [--guard-robots] [--quiet]
 
 Exit codes: 0 done; 1 bad input (a missing world, a phase that does not fit
 the rule file, no tunable parameters, another run's checkpoint, ...), printed
@@ -82,7 +82,7 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
     if len(worlds) > 1:
         a += ["--aggregate", aggregate]
     for name, value in episode:  # str: a float written back exactly (the key holds it)
-        a += ["--" + name.replace("_", "-"), str(value)]
+        a += ["--" + name.replace("_", "-")] + ([] if isinstance(value, bool) else [str(value)])
     a += ["--rules", str(rdir)]
     if system:
         a += ["--system", system]
@@ -153,11 +153,14 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
               metavar="M", help="train with robots that stop short of obstacles and turn in "
                                 "place (fzc sim --guard; phases select and coordinate; "
                                 "0: off)")
+@click.option("--guard-robots", is_flag=True,
+              help="train with the guard stopping moves for robots ahead, too (fzc sim "
+                   "--guard-robots; needs --guard; phase coordinate)")
 @click.option("-q", "--quiet", is_flag=True, help="print nothing but errors")
 @guarded(1)
 def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm, pop, iters,
          seed, out, front_dir, checkpoint, resume, workers, scheduler, give_way, escape_after,
-         slow_within, seek_clear, guard, quiet):
+         slow_within, seek_clear, guard, guard_robots, quiet):
     """Tune RULES.fz's parameters in one training phase (paper section IV)."""
     from ..sim.cli import default_rules
     from . import progress as prog
@@ -165,6 +168,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
     from .run import Interrupted, RunConfig, tune as run_tune, write_outputs
 
     ph = phase(phase_name)
+    if guard_robots and not guard:
+        raise FzError("--guard-robots needs a guard to stop moves by: --guard M")
     if workers is not None and scheduler is not None:
         raise FzError("give --workers or --scheduler, not both")
     if workers is not None and workers < 1:
@@ -199,7 +204,7 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
     spec = ProblemSpec.from_files(phase_name, rules_file, worlds, rdir, system, aggregate,
                                   {"give_way": give_way, "escape_after": escape_after,
                                    "slow_within": slow_within, "seek_clear": seek_clear,
-                                   "guard": guard})
+                                   "guard": guard, "guard_robots": guard_robots})
     problem = spec.build()
     if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box
         echo_diags([d for w in problem.worlds for d in w.warnings]

@@ -92,7 +92,8 @@ EPISODE_OPTIONS = {"give_way": ("select", "coordinate"),
                    "escape_after": ("select", "coordinate"),
                    "slow_within": ("coordinate",),  # FLC2 off (phase select): always v0
                    "seek_clear": ("select", "coordinate"),
-                   "guard": ("select", "coordinate")}  # phase avoid ends at D_min instead
+                   "guard": ("select", "coordinate"),  # phase avoid ends at D_min instead
+                   "guard_robots": ("coordinate",)}  # the only phase with several robots
 
 
 def episode_options(phase_name: str, opts: Dict) -> Tuple[Tuple[str, float], ...]:
@@ -111,6 +112,7 @@ def episode_options(phase_name: str, opts: Dict) -> Tuple[Tuple[str, float], ...
         flag = "--" + name.replace("_", "-")
         if phase_name not in EPISODE_OPTIONS[name]:
             why = ("the avoidance controller runs alone there" if phase_name == "avoid"
+                   else "its worlds have one robot" if name == "guard_robots"
                    else "FLC2 is off there: every robot moves at v0")
             goes = EPISODE_OPTIONS[name]
             raise FzError(f"{flag} means nothing in phase {phase_name} ({why}): it goes "

@@ -322,8 +322,9 @@ def header(problem, cfg: RunConfig, F_row, index: Optional[int] = None) -> Dict[
     if problem.spec.episode:
         units = {"give_way": "m", "escape_after": "steps", "slow_within": "m", "seek_clear": "m",
                  "guard": "m"}
-        h["episode"] = ", ".join(f"{n} {v:g} {units.get(n, '')}".rstrip()
-                                 for n, v in problem.spec.episode)
+        h["episode"] = ", ".join(
+            n if isinstance(v, bool) else f"{n} {v:g} {units.get(n, '')}".rstrip()
+            for n, v in problem.spec.episode)
     h.update({"algorithm": cfg.algorithm,
               "seed": str(cfg.seed), "population": str(cfg.pop), "iterations": str(cfg.iters),
               "objectives": objs, "weighted sum (eq 24)": f"{ws} = {_g(w)}"})
