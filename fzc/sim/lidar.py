@@ -10,7 +10,9 @@ cross(u_j, p) >= 0 and cross(u_{j+1}, p) <= 0 (p relative to the centre).
   parameter t in [0, 1], so a segment crossing a wedge edge keeps just its
   inner piece); the nearest point of the piece is the projection of the centre
   clamped to it. A sector is skipped when the whole segment is no nearer than
-  what the sector already has.
+  what the sector already has, and the whole loop when both ends lie right of
+  the right edge ray and left of the left one (behind the scan: no wedge can
+  hold a point of it, whatever the fov).
 * A disc (circle obstacle, other robot): the nearest point of a disc lies on
   the ray to its centre, so if that ray is in the wedge the answer is
   |c| - r; otherwise the nearest point of disc-and-wedge lies on one of the
@@ -67,6 +69,9 @@ def segment_exact(ax, ay, bx, by, u, S, L):
     d = math.sqrt(qx * qx + qy * qy)
     ca0 = u[0, 0] * ay - u[0, 1] * ax  # cross(u_k, a), cross(u_k, b) at the right edge
     cb0 = u[0, 0] * by - u[0, 1] * bx
+    if ca0 < 0.0 and cb0 < 0.0:  # right of the right edge and left of the left one:
+        if u[S, 0] * ay - u[S, 1] * ax > 0.0 and u[S, 0] * by - u[S, 1] * bx > 0.0:
+            return d  # behind the scan (the loop would lower no sector)
     for j in range(S):
         ca1 = u[j + 1, 0] * ay - u[j + 1, 1] * ax
         cb1 = u[j + 1, 0] * by - u[j + 1, 1] * bx
