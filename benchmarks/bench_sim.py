@@ -10,7 +10,11 @@
 4. the same steps in plain numpy (benchmarks/sim_numpy.py), with fzc's numpy
    reference evaluator and with the compiled kernels' batch for the fuzzy
    part, per step, and the ratio to the compiled episode; the numpy run's
-   trajectories are checked against the compiled ones.
+   trajectories are checked against the compiled ones;
+5. the episode's fuzzy calls, one input row each, on the scans of a recorded
+   phase-3 episode: through the kernel's single-row path (call_nb, what the
+   episode calls) against its batch path with one row (evaluate_into_nb, what
+   it called before), checking they give the same bits.
 
 Times are the minimum of several runs (other work on the machine only ever
 adds time); compile and cache loading happen before timing.
@@ -47,7 +51,7 @@ def best(f, repeat):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats")
-    ap.add_argument("--parts", default="1,2,3,4", help="which measurements (1-4)")
+    ap.add_argument("--parts", default="1,2,3,4,5", help="which measurements (1-5)")
     args = ap.parse_args(argv)
     parts = {int(p) for p in args.parts.split(",")}
     rep = 3 if args.quick else 9
@@ -85,6 +89,49 @@ def main(argv=None):
         part3(p3, ctl, rep)
     if 4 in parts:
         part4(p3, ta, ctl, opts, r, t, ra, t30, rep, args.quick)
+    if 5 in parts:
+        part5(p3, ctl, rep)
+
+
+def part5(p3, ctl, rep):
+    """Per-call cost of the two single-row entry points, same process, same rows."""
+    from numba import njit
+
+    rec = run_episode(p3, ctl, Options())
+    scans = np.concatenate([x.lidar for x in rec.robots])  # (robot-steps, sectors)
+    rows = {"avoid": scans,  # the scan, as FLC1's avoidance controller reads it
+            "select": np.column_stack([scans, scans.min(axis=1),  # 9 inputs of scan scale
+                                       scans.max(axis=1)]),
+            "flc2": np.random.default_rng(0).uniform(0, 400, (len(scans), 5))}
+    print(f"\n5. one fuzzy call per row ({len(scans)} rows from a phase-3 episode), one core:")
+    numba.set_num_threads(1)
+    for role, k in zip(rows, ctl.kernels):
+        mod = sys.modules[k.evaluate_into_nb.py_func.__module__]
+        X = np.ascontiguousarray(rows[role][:, :len(k.inputs)])
+        th = np.ascontiguousarray(k.theta)
+        aux = k.prep_nb(th)
+        nw = int(k.workspace_size)
+        S = np.concatenate([th, aux, np.empty(nw)])
+        ev, cn = mod.evaluate_into_nb, mod.call_nb
+
+        @njit
+        def batch_path(X, th, aux, out, W):
+            for i in range(X.shape[0]):
+                ev(X[i], th, aux, out[i], W)
+
+        @njit
+        def row_path(X, S, out):
+            for i in range(X.shape[0]):
+                cn(X[i], S, out[i])
+
+        o1 = np.empty((len(X), len(k.outputs)))
+        o2 = np.empty_like(o1)
+        W = np.empty(nw)
+        tb = best(lambda: batch_path(X, th, aux, o1, W), rep)
+        tr = best(lambda: row_path(X, S, o2), rep)
+        same = np.array_equal(o1, o2, equal_nan=True)
+        print(f"   {role:<8} evaluate_into_nb {tb / len(X) * 1e9:6.0f} ns, call_nb "
+              f"{tr / len(X) * 1e9:6.0f} ns a call: {tb / tr:.1f}x; the same bits: {same}")
 
 
 def part1(p3, ctl, r, t, rep):

@@ -1,7 +1,7 @@
 """The compiled episode: the paper's two-layer control stack stepping every robot.
 
 This file is a template. The fuzzy kernels are bound as module globals
-(`avoid_eval`, ...): numba freezes global dispatchers into the caller and
+(`avoid_call`, ...): numba freezes global dispatchers into the caller and
 caches the result, which it cannot do for dispatchers passed as arguments
 (they make "dynamic globals"). fzc/sim/scenario.py writes a copy of this text
 with the bindings of three compiled kernels, keyed by the kernels and by the
@@ -47,7 +47,7 @@ from numba import njit, prange
 from fzc.sim import approach, baseline, coordinator, lidar, robots
 
 # -- bindings: scenario.py replaces this block in the generated copy --
-avoid_eval = avoid_prep = select_eval = select_prep = flc2_eval = flc2_prep = None
+avoid_call = avoid_prep = select_call = select_prep = flc2_call = flc2_prep = None
 AVOID_W = SELECT_W = FLC2_W = 1
 AVOID_HOLD_OUT = AVOID_HOLD_AUX = SELECT_HOLD_OUT = SELECT_HOLD_AUX = None
 FLC2_HOLD_OUT = FLC2_HOLD_AUX = None
@@ -74,10 +74,23 @@ def _hold_state(aux, hold_aux, n):
 
 
 @_nb
-def _held(aux, hold_aux, state, i):
-    """Before a call for robot i: where nothing fires, its held outputs give state[i]."""
+def _pack(theta, aux, nw):
+    """theta | aux | a workspace of nw values: the one array a kernel's call_nb takes
+    (its single-row path: the batch path's operations in its order, so the same bits,
+    without the batch's loops and array views)."""
+    na, nx = theta.shape[0], aux.shape[0]
+    s = np.empty(na + nx + nw)
+    s[:na] = theta
+    s[na:na + nx] = aux
+    return s
+
+
+@_nb
+def _held(s, at, hold_aux, state, i):
+    """Before a call for robot i: where nothing fires, its held outputs give state[i]
+    (into the aux part of s, which starts at `at`)."""
     for j in range(hold_aux.shape[0]):
-        aux[hold_aux[j]] = state[i, j]
+        s[at + hold_aux[j]] = state[i, j]
 
 
 @_nb
@@ -371,9 +384,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     x2 = np.empty(5)
     out1 = np.empty(1)
     out2 = np.empty(2)
-    WA = np.empty(AVOID_W)
-    WS = np.empty(SELECT_W)
-    W2 = np.empty(FLC2_W)
+    KA = _pack(thA, auxA, AVOID_W)  # each kernel's theta | aux | workspace
+    KS = _pack(thS, auxS, SELECT_W)
+    K2 = _pack(th2, aux2, FLC2_W)
     left = np.zeros(n, np.bool_)  # arrived in this step
     blk = np.zeros(n, np.int64)  # guard: the side a blocked robot turns to in place (+1 left)
     # escape_after: each robot's nearest D so far, steps since, avoidance side
@@ -487,8 +500,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
         if coord:
             m = coordinator.rank(D, active, order)
             coordinator.inputs(D, v, order, m, x2)
-            _held(aux2, FLC2_HOLD_AUX, h2, 0)
-            flc2_eval(x2, th2, aux2, out2, W2)
+            _held(K2, th2.shape[0], FLC2_HOLD_AUX, h2, 0)
+            flc2_call(x2, K2, out2)
             _keep(out2, FLC2_HOLD_OUT, h2, 0)
             coordinator.factors(out2[0], out2[1], D, order, m, o.theta_max_adj, o.adj_sign,
                                 alpha, adj)
@@ -506,8 +519,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 for j in range(S):
                     xs[j + 1] = L[i, j]
                 xs[S + 1] = Dsel[i]
-                _held(auxS, SELECT_HOLD_AUX, hS, i)
-                select_eval(xs, thS, auxS, out1, WS)
+                _held(KS, thS.shape[0], SELECT_HOLD_AUX, hS, i)
+                select_call(xs, KS, out1)
                 _keep(out1, SELECT_HOLD_OUT, hS, i)
                 seek = not (out1[0] < 0.5)  # 0 avoid, 1 seek; NaN (nothing fired): seek
                 if not seek and o.seek_clear > 0.0:  # its way to its seek point is clear
@@ -538,8 +551,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 else:
                     for j in range(S):
                         xa[j] = L[i, j]
-                _held(auxA, AVOID_HOLD_AUX, hA, i)
-                avoid_eval(xa, thA, auxA, out1, WA)
+                _held(KA, thA.shape[0], AVOID_HOLD_AUX, hA, i)
+                avoid_call(xa, KA, out1)
                 _keep(out1, AVOID_HOLD_OUT, hA, i)
                 turn[i] = -out1[0] * o.avoid_scale if mirrored else out1[0] * o.avoid_scale
                 beh[i] = B_AVOID_MIRRORED if mirrored else B_AVOID

@@ -178,7 +178,7 @@ class Controllers:
             label = where or role
             if np.dtype(getattr(k, "dtype", None) or "float64") != np.float64:
                 raise FzError(f"{label}: the simulator needs float64 kernels")
-            if not hasattr(k, "evaluate_into_nb"):
+            if not hasattr(k, "evaluate_into_nb") or not hasattr(_module_of(k)[1], "call_nb"):
                 raise FzError(f"{label}: the simulator needs a compiled (numba) kernel")
             if tuple(k.inputs) != io[0] or tuple(k.outputs) != io[1]:
                 raise FzError(Diagnostic(
@@ -218,7 +218,7 @@ class Controllers:
         for role, k in zip(ROLES, self.kernels):
             name, _ = _module_of(k)
             lines += [f"_{role} = _sys.modules[{name!r}]",
-                      f"{role}_eval = _{role}.evaluate_into_nb",
+                      f"{role}_call = _{role}.call_nb",
                       f"{role}_prep = _{role}.prep_nb",
                       f"{role.upper()}_W = {int(k.workspace_size)}"]
             for what in ("OUT", "AUX"):  # held outputs (hold: yes); none: empty
