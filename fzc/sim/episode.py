@@ -161,12 +161,12 @@ def _turning_back(b, Li):
 
 
 @_nb
-def _robot_in_the_way(i, X, Y, x1, y1, active, seen, D, reach):
-    """guard_robots: whether the move of robot i to (x1, y1) ends within `reach` of the
-    edge of a robot it sees (`seen`) that is nearer the target (D; the lower index on a
-    tie), and nearer that robot than robot i is now."""
+def _robot_in_the_way(i, X, Y, x1, y1, active, hid, D, reach):
+    """guard_robots: whether the move of robot i to (x1, y1) puts its centre within
+    `reach` of the centre of a robot it sees (active, not `hid`) that is nearer the
+    target (D; the lower index on a tie), and nearer that robot than robot i is now."""
     for k in range(X.shape[0]):
-        if k == i or not active[k] or not seen[k]:
+        if k == i or not active[k] or hid[k]:
             continue
         if not (D[k] < D[i] or (D[k] == D[i] and k < i)):
             continue  # the robot ahead has the right of way: never both stopped
@@ -181,7 +181,7 @@ def _robot_in_the_way(i, X, Y, x1, y1, active, seen, D, reach):
 
 @_nb
 def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls, robots_too,
-             active, seen, D):
+             active, hid, D):
     """guard: a move that would end within `guard` of an obstacle or wall (closer than
     the robot is now), or with `robots_too` of a robot ahead (`_robot_in_the_way`), is
     not made; the robot turns in place at the most it can, to the side its
@@ -194,7 +194,7 @@ def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls, robo
         c0 = lidar.clearance(w, t + 1, X[i], Y[i], reach + ds, u, Ls)
         stop = c1 < c0  # else moving away, or along: let it
     if not stop and robots_too:
-        stop = _robot_in_the_way(i, X, Y, x1, y1, active, seen, D, w.radius + reach)
+        stop = _robot_in_the_way(i, X, Y, x1, y1, active, hid, D, w.radius + reach)
     if not stop:
         blk[i] = 0
         return x1, y1, h1, ds
@@ -409,7 +409,6 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     holds = lanes and w.lane_hold > 0.0
     waiting = np.zeros(n, np.bool_)  # after the team goes in: those that went together
     hid = np.zeros(n, np.bool_)  # left out of the others' scans: those waiting, until they go
-    seen = np.ones(n, np.bool_)  # ... and those in them (guard_robots)
     released = False
     first_wait = -1  # the step the first robot began to wait
     gain = -1  # the last step a robot on its way came nearer than its nearest so far
@@ -453,7 +452,6 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
         # 1. sense
         for i in range(n):  # lane_hold: a robot waiting on its hold point is out of the scans
             hid[i] = waiting[i] and not released
-            seen[i] = not hid[i]
         for i in range(n):
             if not active[i]:
                 continue
@@ -589,7 +587,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 x1, y1, h1, ds = _guarded(w, t, i, X, Y, H, turn[i], L[i], x1, y1, h1, ds,
                                           o.guard, blk, u, Ls,
                                           o.guard_robots and w.see_robots and not inb[i],
-                                          active, seen, D)
+                                          active, hid, D)
                 if ds == 0.0:
                     resi[i, I_BLOCKED] += 1
             s = robots.crossing(X[i], Y[i], x1, y1, tx, ty, w.d_miss)
