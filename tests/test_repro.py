@@ -12,9 +12,9 @@ import pytest
 from click.testing import CliRunner
 
 from fzc.repro.cli import repro
-from fzc.repro.evaluate import (CLEAR, ESCAPE, GUARD, HOLD, SLOW, Plan, n_unseen,
-                                unseen_world_text, validation_world_text)
+from fzc.repro.evaluate import Plan, n_unseen, unseen_world_text, validation_world_text
 from fzc.repro.pipeline import Layout, reproduce
+from fzc.sim.stack import CLEAR, ESCAPE, GUARD, HOLD, SLOW
 from fzc.repro.report import table_one, targets
 from fzc.repro.train import (AGGREGATE, FILES, Budget, pick_chain, retarget_expects,
                              train_chain)

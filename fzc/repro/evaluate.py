@@ -62,11 +62,11 @@ class Plan:
 
 
 # the "held" groups run fzc's stack (fzc/sim/stack.py, `fzc sim`'s default): lane_hold
-# HOLD, escape_after ESCAPE, slow_within SLOW and seek_clear CLEAR, each chosen on the
-# development maps (docs/tuning.md)
-from ..sim.stack import CLEAR, ESCAPE, GUARD, HOLD, SLOW  # noqa: E402  (one place for the numbers)
+# HOLD and the episode options OPTIONS["fzc"] (escape_after, slow_within, seek_clear,
+# guard), each chosen on the development maps (docs/tuning.md)
+from ..sim.stack import HOLD, OPTIONS  # noqa: E402  (one place for the numbers)
 # the episode options a case's record carries (the "held" groups set them)
-SHOWN_OPTIONS = ("escape_after", "slow_within", "seek_clear", "guard")
+SHOWN_OPTIONS = tuple(OPTIONS["fzc"])
 
 
 def summary(res, world=None) -> Dict:
@@ -257,7 +257,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
     worlds_dir = Path(worlds_dir)
     ctl = Controllers.from_dir(trained_dir)
     # the episode options of "*_held*"
-    held = Options(escape_after=ESCAPE, slow_within=SLOW, seek_clear=CLEAR, guard=GUARD)
+    held = Options(**OPTIONS["fzc"])
     cases: List[Case] = []
 
     def add(group, wname, w, label, ctl_, opts, rules, noise=0.0):
