@@ -257,15 +257,22 @@ def test_fzc_stack_is_the_default_and_paper_turns_it_off(tmp_path):
 
 
 def test_guard_robots_flag(tmp_path):
-    """--guard-robots is off by default, says so in the header when on, and with the
-    paper's stack (no guard) is an error that names the flag it needs."""
+    """--guard-robots is on with fzc's stack (it has a guard), off with the paper's, can
+    be turned off, says so in the header, and where there is no guard is an error that
+    names the flag it needs."""
     w = _team_world(tmp_path)
     base = [str(w), "--rules", str(RULES / "trained")]
-    plain = CliRunner().invoke(sim, base)
-    assert "robots ahead" not in plain.output.splitlines()[0]
-    on = CliRunner().invoke(sim, base + ["--guard-robots"])
-    assert on.exit_code == 0, on.output
-    assert "stopping 0.5 m short of obstacles and of robots ahead" in on.output
+    fzc = CliRunner().invoke(sim, base)
+    assert fzc.exit_code == 0, fzc.output
+    assert "stopping 0.5 m short of obstacles and of robots (never overlapping)" in fzc.output
+    off = CliRunner().invoke(sim, base + ["--no-guard-robots"])
+    assert off.exit_code == 0, off.output
+    assert "stopping 0.5 m short of obstacles," in off.output.splitlines()[0]
+    assert "never overlapping" not in off.output
+    paper = CliRunner().invoke(sim, base + ["--stack", "paper"])
+    assert "never overlapping" not in paper.output
+    no_guard = CliRunner().invoke(sim, base + ["--guard", "0"])  # nothing to stop by
+    assert no_guard.exit_code == 0 and "never overlapping" not in no_guard.output
     bad = CliRunner().invoke(sim, base + ["--guard-robots", "--stack", "paper"])
     assert bad.exit_code == 1 and "Traceback" not in bad.output
     assert "--guard-robots needs a guard to stop moves by: --guard M" in bad.output

@@ -577,15 +577,52 @@ def test_guard_robots_keeps_robots_apart_giving_the_one_ahead_the_way(ctl):
     assert not (still_a & still_b).any()
 
 
-def test_guard_robots_stops_only_for_robots_the_scan_shows(ctl):
+def test_guard_robots_bumper_keeps_apart_robots_unseen_by_each_other(ctl):
     """With [lidar] see_robots = false the robots are not in each other's scans, so
-    guard_robots leaves the run as the obstacle guard alone has it, bit for bit."""
-    o = Options(switch="seek", guard=0.5)
-    base = run_episode(_tailing(see=False), ctl, o)
-    res = run_episode(_tailing(see=False), ctl, Options(switch="seek", guard=0.5,
-                                                        guard_robots=True))
-    for r0, r1 in zip(base.robots, res.robots):
-        assert np.array_equal(r0.trajectory, r1.trajectory) and r1.robot_contacts > 0
+    the guard does not stop the rear one at the guard distance from the one ahead (it
+    does with them seen); its bumper still never lets the two overlap, where without
+    guard_robots they drive through each other, and both arrive."""
+    plain = run_episode(_tailing(see=False), ctl, Options(switch="seek", guard=0.5))
+    assert all(r.robot_contacts > 0 for r in plain.robots)
+    o = Options(switch="seek", guard=0.5, guard_robots=True)
+    unseen, seen = run_episode(_tailing(see=False), ctl, o), run_episode(_tailing(), ctl, o)
+    gap_unseen, gap_seen = _gaps(unseen)[0].min(), _gaps(seen)[0].min()
+    assert 1.0 <= gap_unseen < 1.0 + 0.25 < gap_seen  # touching, not overlapping
+    for res in (unseen, seen):
+        assert all(r.robot_contacts == 0 and r.arrived_step is not None for r in res.robots)
+
+
+def _clutter_team(see):
+    """Ten robots in a 5 x 2 block, 1.5 m apart, crossing generated clutter to one target."""
+    starts = [[20 + 1.5 * (k % 5), 20 + 1.5 * (k // 5), 0.785] for k in range(10)]
+    return parse_world("[world]\nsize = [250, 250]\nmax_steps = 1500\nseed = 2\n"
+                       + ("" if see else "[lidar]\nsee_robots = false\n")
+                       + "[[generate]]\ncount = 40\nradius = [3, 9]\n"
+                       "region = [40, 40, 210, 210]\n"
+                       f"[scenario]\ntarget = [220, 220]\nstarts = {starts}\n")
+
+
+@pytest.mark.parametrize("see", [True, False])
+def test_guard_robots_no_two_robots_ever_overlap_under_fzcs_stack(see):
+    """fzc's stack (lanes, the rendezvous, the guard) with rules/trained on a tight
+    block of ten robots in clutter, seen by each other or not: without guard_robots
+    robots overlap on the way; with it no two centres are ever within a diameter at
+    any pose, and every robot arrives within a step of the first."""
+    from fzc.sim import stack
+
+    ctl = Controllers.from_dir(RULES / "trained")
+    w = stack.apply(_clutter_team(see), "fzc")
+    fzc = dict(stack.OPTIONS["fzc"])
+    without = run_episode(w, ctl, Options(**dict(fzc, guard_robots=False)))
+    assert sum(r.robot_contacts for r in without.robots) > 0
+    res = run_episode(w, ctl, Options(**dict(fzc, guard_robots=True)), record=True)
+    assert res.all_arrived and res.arrival_spread <= 1.0
+    tr = [r.trajectory for r in res.robots]
+    for i in range(len(tr)):
+        for j in range(i + 1, len(tr)):
+            m = min(len(tr[i]), len(tr[j]))
+            gap = np.hypot(*(tr[i][:m, :2] - tr[j][:m, :2]).T)
+            assert gap.min() >= 2 * w.robot.radius, (i, j, gap.argmin())
 
 
 def test_guard_robots_needs_a_guard(ctl):

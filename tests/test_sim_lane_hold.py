@@ -223,8 +223,8 @@ def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
 
     def speed(x, y, h, inbound=True, **kw):
         a = dict(d=0.0, phi=0.0, inbound=inbound, waiting=False, released=False, left=0.0,
-                 hold=9.0, edge=episode._hold_edge.py_func(9.0, 12.0, 0.5), tx=0.0,
-                 ty=0.0, d_miss=5.0, v0=1.0, dt=0.5, max_turn=0.1)
+                 hold=9.0, edge=episode._hold_edge.py_func(9.0, 12.0, 0.5, 0.0), tx=0.0,
+                 ty=0.0, d_miss=5.0, v0=1.0, dt=0.5, max_turn=0.1, bumped=False)
         a.update(kw)
         return f(1.5, x, y, h, 0.0, **a)
 
@@ -243,7 +243,14 @@ def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
     assert speed(9.5, 0.0, 0.0, inbound=False) == 1.5  # heading out
     assert speed(3.0, 0.0, 0.0, inbound=False) == 1.5  # inside the hold circle (a new target)
     # ... but no further out than halfway to the lane ring it goes round on
-    assert episode._hold_edge.py_func(11.0, 12.0, 0.5) == 11.5
+    assert episode._hold_edge.py_func(11.0, 12.0, 0.5, 0.0) == 11.5
+    # guard_robots widens it by its margin, so a robot goes round the waiting ones with
+    # room, rather than exactly touching them, which its bumper would stop
+    assert episode._hold_edge.py_func(9.0, 12.0, 0.5, 0.25) == 10.25
+    # bumped (the guard stopped its last move), a robot in its lane moves whichever way
+    # it faces, to get round what stopped it, but no further than its hold point
+    assert speed(12.0, 0.0, 0.0, bumped=True) == 1.5  # facing away
+    assert speed(9.5, 0.3, math.pi, bumped=True) == pytest.approx(math.hypot(0.5, 0.3) / 0.5)
     assert speed(9.0, 0.0, math.pi, waiting=True) == 0.0
     # once the team goes in: its distance left over the steps to the team's arrival
     # step, at most 1.5 v0
@@ -252,7 +259,7 @@ def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
     assert speed(7.0, 0.0, math.pi, **dict(go, left=2.0)) == 1.5  # late: as fast as it goes
     assert speed(7.0, 0.0, math.pi, **dict(go, left=-1.0)) == 1.5
     assert f(0.7, 7.0, 0.0, math.pi, 0.0, 7.0, 0.0, True, False, True, 8.0, 9.0, 10.0, 0.0,
-             0.0, 5.0, 1.0, 0.5, 0.1) == 0.7  # one that was not waiting goes on as it was
+             0.0, 5.0, 1.0, 0.5, 0.1, False) == 0.7  # one that was not waiting goes on as it was
 
 
 # ------------------------------------------------------------------ the keys

@@ -9,6 +9,7 @@ traceback).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import click
@@ -58,7 +59,8 @@ def _write(path: str, text: str) -> None:
 @click.option("--seed", type=int, default=None, help="replace [world] seed (clutter, noise)")
 @click.option("--stack", type=click.Choice(STACKS), default=DEFAULT_STACK, show_default=True,
               help="fzc: lanes with the team waiting 9 m out, --escape-after 200, "
-                   "--slow-within 8, --seek-clear 8, --guard 0.5 wherever the world file "
+                   "--slow-within 8, --seek-clear 8, --guard 0.5, --guard-robots "
+                   "wherever the world file "
                    "and the flags are silent; paper: the world file as it stands, every "
                    "option off")
 @click.option("--escape-after", type=click.IntRange(min=0, max=MAX_STEPS), default=None,
@@ -83,10 +85,11 @@ def _write(path: str, text: str) -> None:
               help="a move that would end within M metres of an obstacle is not made: the "
                    "robot turns in place until it is free (0: off; default: "
                    f"{GUARD:g} with --stack fzc, 0 with paper)")
-@click.option("--guard-robots", is_flag=True,
-              help="the guard stops a move for a robot ahead too: one nearer the target, "
-                   "in the mover's scan, that the move would end within the guard distance "
-                   "of (off by default; not in a robot's lane)")
+@click.option("--guard-robots/--no-guard-robots", default=None,
+              help="the guard stops a move for robots too: one that would end within the "
+                   "guard distance of a robot ahead in the mover's scan (not in its lane), "
+                   "or overlapping any robot (the bumper: no two robots ever overlap; "
+                   "default: on with --stack fzc and a guard, off with paper)")
 @click.option("--see-robots/--no-see-robots", default=None,
               help="replace [lidar] see_robots: whether the robots show in each other's "
                    "scans (default: the world's, true unless it says otherwise)")
@@ -119,8 +122,10 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     given = {"escape_after": escape_after, "slow_within": slow_within,
              "seek_clear": seek_clear, "guard": guard}  # None: the stack's
     opts = Options(switch=switch, coordination=not no_coordination, give_way=give_way,
-                   guard_robots=guard_robots,
                    **{k: OPTIONS[stack][k] if v is None else v for k, v in given.items()})
+    if guard_robots is None:  # the stack's, where a guard is left to stop moves by
+        guard_robots = OPTIONS[stack]["guard_robots"] and opts.guard > 0
+    opts = replace(opts, guard_robots=guard_robots)
     if guard_robots and not opts.guard:
         raise FzError("--guard-robots needs a guard to stop moves by: --guard M (the "
                       "paper's stack has none)")
@@ -137,7 +142,7 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
                + (f", seeking where the way is clear ({opts.seek_clear:g} m beside)"
                   if opts.seek_clear else "")
                + (f", stopping {opts.guard:g} m short of obstacles" if opts.guard else "")
-               + (" and of robots ahead" if opts.guard_robots else "")
+               + (" and of robots (never overlapping)" if opts.guard_robots else "")
                + ("" if w.lidar.see_robots else ", robots unseen by each other")
                + (f", lanes from a {w.scenario.lane_ring:g} m ring"
                   if w.scenario.approach == "lanes" else "")

@@ -28,7 +28,8 @@ One step, all robots seeing the poses of the step's start:
      and at most v0 while it avoids with something within slow_within ahead;
      with guard, a move that would end within guard of an obstacle or wall
      (nearer than the robot is) is not made: the robot turns in place (`_guarded`),
-     and with guard_robots one that would end within guard of a robot ahead it sees;
+     and with guard_robots one that would end within guard of a robot ahead it sees,
+     or touching any robot (the bumper: no two robots ever overlap);
      with [scenario] lane_hold, bounded by the hold (`_hold_speed`): off its lane
      never within a diameter of the hold circle, in it onto its hold point, 0 while it waits
      there for the team, and once the team goes in (`_release`) timed so that
@@ -181,12 +182,12 @@ def _robot_in_the_way(i, X, Y, x1, y1, active, hid, D, reach):
 
 @_nb
 def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls, robots_too,
-             active, hid, D):
+             bumper, active, hid, D, tx, ty):
     """guard: a move that would end within `guard` of an obstacle or wall (closer than
-    the robot is now), or with `robots_too` of a robot ahead (`_robot_in_the_way`), is
-    not made; the robot turns in place at the most it can, to the side its
-    controller turned to (the side with more room when it asked for no turn), and
-    keeps that side while it stays blocked."""
+    the robot is now), with `robots_too` within it of a robot ahead
+    (`_robot_in_the_way`), or with `bumper` touching any robot (`_touches`, at the pose
+    it would stop at: where it crosses the arrival circle, if it does), is not made;
+    the robot turns in place (`_turn_aside`)."""
     reach = w.radius + guard
     c1 = lidar.clearance(w, t + 1, x1, y1, reach + ds, u, Ls)
     stop = False
@@ -195,9 +196,43 @@ def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls, robo
         stop = c1 < c0  # else moving away, or along: let it
     if not stop and robots_too:
         stop = _robot_in_the_way(i, X, Y, x1, y1, active, hid, D, w.radius + reach)
+    if not stop and bumper:
+        s = robots.crossing(X[i], Y[i], x1, y1, tx, ty, w.d_miss)
+        if s >= 0.0:  # where it would stop, crossing the arrival circle
+            stop = _touches(i, X, Y, X[i] + s * (x1 - X[i]), Y[i] + s * (y1 - Y[i]), active,
+                            2.0 * w.radius)
+        else:
+            stop = _touches(i, X, Y, x1, y1, active, 2.0 * w.radius)
     if not stop:
         blk[i] = 0
         return x1, y1, h1, ds
+    return X[i], Y[i], _turn_aside(w, i, H, turn, Li, blk), 0.0
+
+
+@_nb
+def _touches(i, X, Y, x1, y1, active, reach):
+    """guard_robots' bumper: whether the move of robot i to (x1, y1) puts its centre
+    within `reach` (a diameter: the bodies overlap) of another active robot's centre,
+    seen or not, ahead or not, nearer that robot than robot i is now. The robots move
+    one after another, each against the others' poses of the moment, so no move ever
+    makes two robots overlap, or overlap more."""
+    for k in range(X.shape[0]):
+        if k == i or not active[k]:
+            continue
+        dx1, dy1 = X[k] - x1, Y[k] - y1
+        d1 = dx1 * dx1 + dy1 * dy1
+        if d1 < reach * reach:
+            dx0, dy0 = X[k] - X[i], Y[k] - Y[i]
+            if d1 < dx0 * dx0 + dy0 * dy0:
+                return True
+    return False
+
+
+@_nb
+def _turn_aside(w, i, H, turn, Li, blk):
+    """The heading of a robot whose move is not made: turned in place at the most it
+    can, to the side its controller turned to (the side with more room when it asked
+    for no turn), keeping that side while it stays blocked."""
     if blk[i] == 0:
         if turn > 1e-9:
             blk[i] = 1
@@ -211,8 +246,7 @@ def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls, robo
                 right += Li[j]
                 lft += Li[S - 1 - j]
             blk[i] = 1 if lft >= right else -1
-    h = robots.wrap(H[i] + blk[i] * w.max_turn)
-    return X[i], Y[i], h, 0.0
+    return robots.wrap(H[i] + blk[i] * w.max_turn)
 
 
 @_nb
@@ -288,7 +322,7 @@ def _release(t, X, Y, brg, D, phi, inb, active, waiting, released, first_wait, g
 
 @_nb
 def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, left, hold, edge, tx,
-                ty, d_miss, v0, dt, max_turn):
+                ty, d_miss, v0, dt, max_turn, bumped):
     """A robot's speed under lane_hold: s (as the stack set it) until the team goes in,
     but
       - in its lane (inbound, making for its hold point, approach.guide's `stop`):
@@ -297,6 +331,8 @@ def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, left, hold
         FACE_TOL; otherwise it turns where it stands. So it stops on the point, and
         does not circle it (slowed to the distance left alone, a robot facing across
         its point circles it, its turning radius shrinking no faster than the gap);
+        but `bumped` (the guard stopped its last move), at s whichever way it faces,
+        no further than the gap, so that it can get round what stopped it;
       - out of it: never into the circle of radius `edge` round the target (tx, ty),
         the hold circle widened by a robot's diameter (`_hold_edge`), so it passes
         no waiting robot closer than touching: the move stops where it would cross
@@ -318,6 +354,8 @@ def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, left, hold
         gap = math.sqrt((hx - x) ** 2 + (hy - y) ** 2)
         h1 = h + robots.clip_turn(turn, max_turn)
         e = robots.wrap(math.atan2(hy - y, hx - x) - h1)
+        if bumped:  # guard_robots: it may turn aside to get round what stopped it
+            return min(s, gap / dt)
         if abs(e) > (FACE_TOL if gap <= s * dt else FACE_WIDE):
             return 0.0
         return min(s, gap * math.cos(e) / dt)
@@ -334,12 +372,13 @@ def _hold_speed(s, x, y, h, turn, d, phi, inbound, waiting, released, left, hold
 
 
 @_nb
-def _hold_edge(hold, ring, radius):
+def _hold_edge(hold, ring, radius, margin):
     """How near the target a robot off its lane may come under lane_hold: the hold
     circle widened by a robot's diameter, so that a robot going round does not touch
-    the robots waiting on it, but no further than halfway out to the lane ring, which
-    it goes round on."""
-    return min(hold + 2.0 * radius, 0.5 * (hold + ring))
+    the robots waiting on it, and by `margin` (guard_robots: half a radius, so that it
+    passes them with room rather than exactly touching, which the bumper would stop),
+    but no further than halfway out to the lane ring, which it goes round on."""
+    return min(hold + 2.0 * radius + margin, 0.5 * (hold + ring))
 
 
 @_nb
@@ -416,7 +455,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     arrive = 0.0  # ... once it has gone in, the step it is to cross the arrival circle
     # ... and the last step it may wait to: those waiting still arrive by max_steps
     hold_deadline = T - int(math.ceil((w.lane_hold - w.d_miss) / (w.v0 * w.dt))) - 2
-    hold_edge = _hold_edge(w.lane_hold, w.lane_ring, w.radius)  # ... off their lanes, no nearer
+    # ... off their lanes, no nearer (with guard_robots half a radius further out)
+    hold_edge = _hold_edge(w.lane_hold, w.lane_ring, w.radius,
+                           0.5 * w.radius if o.guard_robots else 0.0)
     # held outputs (hold: yes): each robot's own last values, FLC2's one team's
     hA = _hold_state(auxA, AVOID_HOLD_AUX, n)
     hS = _hold_state(auxS, SELECT_HOLD_AUX, n)
@@ -562,9 +603,10 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 spd[i] = min(spd[i], coordinator.ALPHA_LO * w.v0)
             asked[i] = spd[i]
             if holds:
+                bumped = o.guard_robots and blk[i] != 0  # the guard stopped its last move
                 s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
                                   waiting[i], released, arrive - t, w.lane_hold, hold_edge, tx, ty,
-                                  w.d_miss, w.v0, w.dt, w.max_turn)
+                                  w.d_miss, w.v0, w.dt, w.max_turn, bumped)
                 if s_h == 0.0 and not released and beh[i] != B_SEEK:
                     # held (waiting, its move into the hold circle, or a turn away from
                     # its hold point) while it avoids: it seeks instead, or the selector's
@@ -574,7 +616,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                     beh[i] = B_SEEK
                     s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
                                       waiting[i], released, arrive - t, w.lane_hold, hold_edge,
-                                      tx, ty, w.d_miss, w.v0, w.dt, w.max_turn)
+                                      tx, ty, w.d_miss, w.v0, w.dt, w.max_turn, bumped)
                 spd[i] = s_h
         # 5. move and arrive
         any_left = False
@@ -587,7 +629,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 x1, y1, h1, ds = _guarded(w, t, i, X, Y, H, turn[i], L[i], x1, y1, h1, ds,
                                           o.guard, blk, u, Ls,
                                           o.guard_robots and w.see_robots and not inb[i],
-                                          active, hid, D)
+                                          o.guard_robots, active, hid, D, tx, ty)
                 if ds == 0.0:
                     resi[i, I_BLOCKED] += 1
             s = robots.crossing(X[i], Y[i], x1, y1, tx, ty, w.d_miss)

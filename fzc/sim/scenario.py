@@ -80,16 +80,25 @@ class Options:
     clear never touches a fixed obstacle, between poses either (docs/worlds.md,
     "Stopping short of obstacles"). The steps it stops a robot are counted
     (`blocked`).
-    guard_robots (off by default; needs guard): the guard stops a move for robots
-    too: one that would end within guard of another robot, nearer than the mover is
-    now. Only for robots the mover's lidar shows (`[lidar] see_robots`, and not one
-    waiting on its hold point, which the others' scans leave out), only for one
-    nearer the target than the mover (by D_i, the index breaking ties: the robot
-    ahead has the right of way, so two never stop for each other), and not while
-    the mover is in its lane (`approach = "lanes"`), where the rendezvous times the
-    team. It reads the other robots' poses at the step's start, as the scan does
-    (those that moved before it in the step, at their new ones). See docs/tuning.md,
-    "Stopping short of robots".
+    guard_robots (off in this dataclass and in the paper's stack, on in fzc's; needs
+    guard): the guard stops a move for robots too, in two ways.
+      - Right of way: a move that would end within guard of another robot, nearer
+        than the mover is now, for a robot the mover's lidar shows (`[lidar]
+        see_robots`, and not one waiting on its hold point, which the others' scans
+        leave out) that is nearer the target than the mover (by D_i, the index
+        breaking ties: two never stop for each other), and not while the mover is in
+        its lane (`approach = "lanes"`), where the rendezvous times the team.
+      - The bumper: a move that would end within a robot's diameter of ANY active
+        robot, nearer than now, seen or not, ahead or behind, in its lane or not
+        (checked where the move crosses the arrival circle when it does), so that no
+        two robots ever overlap, as a real one's bumper stops it.
+    With it, lane_hold's robots go round the hold circle half a radius further out
+    (so they pass the waiting robots with room rather than exactly touching), and a
+    robot in its lane whose last move the guard stopped may move whichever way it
+    faces (no further than its hold point), to get round what stopped it. It reads
+    the other robots' poses at the step's start, as the scan does (those that moved
+    before it in the step, at their new ones). See docs/tuning.md, "Stopping short
+    of robots".
     """
 
     switch: str = "fuzzy"

@@ -17,7 +17,9 @@ development maps (docs/tuning.md) and checked on maps no choice used:
 - a robot the selector sends to avoid seeks while its way to the target is
   clear, CLEAR m either side (`seek_clear`);
 - a move that would end within GUARD m of an obstacle is not made: the robot
-  turns in place until it is free (`guard`).
+  turns in place until it is free (`guard`);
+- nor is one that would end within GUARD m of a robot ahead in the mover's scan,
+  or overlapping any robot: no two robots ever overlap (`guard_robots`, the bumper).
 
 A key the world file sets is kept (`approach = "point"` runs the point approach
 under either stack), and a command-line flag replaces both. The library's own
@@ -44,8 +46,9 @@ GUARD = 0.5  # m: guard (a robot radius: no touching between poses at 1.5 v0, dt
 
 # the episode options of each stack, as `Options` fields
 OPTIONS = {"fzc": {"escape_after": ESCAPE, "slow_within": SLOW, "seek_clear": CLEAR,
-                   "guard": GUARD},
-           "paper": {"escape_after": 0, "slow_within": 0.0, "seek_clear": 0.0, "guard": 0.0}}
+                   "guard": GUARD, "guard_robots": True},
+           "paper": {"escape_after": 0, "slow_within": 0.0, "seek_clear": 0.0, "guard": 0.0,
+                     "guard_robots": False}}
 
 
 def _scenario_keys(world) -> frozenset:
