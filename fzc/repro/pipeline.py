@@ -391,23 +391,32 @@ def notes(results: Dict) -> list:
                  + (f", avoiding at no more than v0 with something within "
                     f"{held[0]['slow_within']:g} m ahead" if held[0].get("slow_within") else "")
                  + (", seeking where the way is clear" if held[0].get("seek_clear") else "")
-                 + (f", stopping {held[0]['guard']:g} m short of obstacles "
-                    f"({sum(c.get('blocked', 0) for c in held)} guard stops)"
+                 + (f", stopping {held[0]['guard']:g} m short of obstacles"
+                    + (" and never moving into another robot" if held[0].get("guard_robots")
+                       else "")
+                    + f" ({sum(c.get('blocked', 0) for c in held)} guard stops)"
                     if held[0].get("guard") else "")
                  + "): "
                  + _team_line(held) + ". The rendezvous times the last metres where FLC2 "
                  "alone does not (docs/worlds.md, \"Waiting for the team\"); the escape "
-                 "frees robots trapped on the way, and the robots still drive through each "
-                 "other.")
+                 "frees robots trapped on the way, and "
+                 + ("the bumper (`guard_robots`) keeps robots that do not see each other from "
+                    "driving through each other." if held[0].get("guard_robots") else
+                    "the robots still drive through each other."))
     if held_seen:
         N.append(f"**Waiting for the team, seeing each other** (the test and unseen maps, "
                  f"{len(held_seen)} teams"
                  + (f", {sum(c.get('blocked', 0) for c in held_seen)} guard stops"
                     if held_seen[0].get("guard") else "")
                  + "): " + _team_line(held_seen) + ". Seeing each other "
-                 "the robots keep apart (few contacts), but a robot that steers round "
-                 "teammates on its way in may not reach its own hold point, and the team "
-                 "waits for it.")
+                 + ("the robots keep apart (and `guard_robots` stops any move that would "
+                    "make two overlap)" if held_seen[0].get("guard_robots")
+                    else "the robots keep apart (few contacts)")
+                 + ", but a robot held up on its way in (steering round teammates, or in a "
+                 "loop of obstacles that swapping its avoidance side does not break) reaches "
+                 "its hold point late, and the team waits for it (while the rest come "
+                 "nearer within `lane_wait` steps, and never past the last step that lets the "
+                 "waiting robots arrive by the step cap).")
     if tr:
         N.append(f"**Robot contacts** (robot-robot overlaps) are frequent: "
                  f"{sum(c['robot_contacts'] for c in tr)} robot-steps over the six trained "
@@ -415,7 +424,11 @@ def notes(results: Dict) -> list:
                  "the robots of a team converge on one target with nothing in the control "
                  "stack that keeps them apart except the lidar-driven avoidance, and the "
                  "simulator lets discs pass through each other (it counts, it does not stop "
-                 "them).")
+                 "them)"
+                 + (f"; fzc's stack stops every move that would make two robots overlap "
+                    f"(`guard_robots`): {sum(c['robot_contacts'] for c in held + held_seen)} "
+                    f"contacts over its {len(held + held_seen)} teams."
+                    if any(c.get("guard_robots") for c in held + held_seen) else "."))
     if tr and bs:
         ok_t = sum(c["arrived"] == c["robots"] for c in tr)
         ok_b = sum(c["arrived"] == c["robots"] for c in bs)

@@ -253,13 +253,15 @@ def _held_target(results: Dict, group: str, what: str) -> List[Dict]:
     slow = cases[0].get("slow_within") or 0.0
     clear = cases[0].get("seek_clear") or 0.0
     guard = cases[0].get("guard") or 0.0
+    bump = bool(cases[0].get("guard_robots"))
     model = HELD_MODEL.format(sensing=sensing, hold=hold,
                               escape=(f", `--escape-after {esc}`" if esc else "")
                               + (f", `--slow-within {slow:g}`" if slow else "")
                               + (f", `--seek-clear {clear:g}`" if clear else "")
-                              + (f", `--guard {guard:g}`" if guard else ""))
+                              + (f", `--guard {guard:g}`" if guard else "")
+                              + (", `--guard-robots`" if bump else ""))
     stops = (f", {sum(c.get('blocked', 0) for c in cases)} guard stops (steps a robot was "
-             f"stopped short of an obstacle)" if guard else "")
+             f"stopped short of an obstacle{' or a robot' if bump else ''})" if guard else "")
     return [_team_target(cases, f"{what}, {model}: arrival, no collisions, spread <= 1 step",
                          f", {sum(c['robot_contacts'] for c in cases)} robot contacts in "
                          f"all{stops}")]
@@ -515,7 +517,8 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
     a("- **Collisions** are robot-obstacle (and wall) overlaps, counted per step; robot-robot "
       "overlaps are *robot contacts*, counted separately (the paper does not say whether its "
       "'no collisions' includes them; the targets use obstacle collisions, and contacts are "
-      "reported beside them).")
+      "reported beside them). fzc's stack never lets two robots overlap (`guard_robots`, "
+      "a bumper: a move that would is not made), so its rows hold no robot contacts.")
     a("- **Fig 8** runs the 20 robots of worlds/corners.toml with FLC2 off (the switches "
       "alone) and on (the whole stack); the hand-coded switch is fzc/sim/baseline.py "
       "(`Options(switch=\"handcoded\")`, switch distance 20 m).")
@@ -643,11 +646,18 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
              if held[0].get("seek_clear") else "")
           + (f", and a move that would end within {held[0]['guard']:g} m of an obstacle "
              "is not made: the robot turns in place instead (`guard`, a bumper's stop; "
-             f"{sum(c.get('blocked', 0) for c in held)} such steps in these teams, each "
-             "a collision the controllers would have made)" if held[0].get("guard") else "")
+             f"{sum(c.get('blocked', 0) for c in held)} such steps in these teams, "
+             + ("for obstacles and robots (below), each a collision or a robot contact"
+                if held[0].get("guard_robots") else "each a collision")
+             + " the controllers would have made)" if held[0].get("guard") else "")
+          + (", and no move is made that would make two robots overlap, nor one that "
+             f"would end within {held[0]['guard']:g} m of a robot ahead in the mover's "
+             "scan (`guard_robots`, the bumper; robot contacts are counted as everywhere "
+             f"else: {sum(c['robot_contacts'] for c in held)} in these teams)"
+             if held[0].get("guard_robots") else "")
           + ". This is fzc's stack, `fzc sim`'s default (docs/worlds.md, \"Two stacks\")"
-          + ". Robot contacts are still counted; they are "
-          "the overlaps of robots that drive through each other on the way in.")
+          + ("." if held[0].get("guard_robots") else ". Robot contacts are still counted; "
+             "they are the overlaps of robots that drive through each other on the way in."))
         a("")
         L.extend(_case_table(held))
         a("")
