@@ -127,8 +127,8 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
         guard_robots = OPTIONS[stack]["guard_robots"] and opts.guard > 0
     opts = replace(opts, guard_robots=guard_robots)
     if guard_robots and not opts.guard:
-        raise FzError("--guard-robots needs a guard to stop moves by: --guard M (the "
-                      "paper's stack has none)")
+        raise FzError("--guard-robots needs a guard to stop moves by: --guard M"
+                      + (" (the paper's stack has none)" if guard is None else ""))
     echo_diags(w.warnings)
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)

@@ -154,8 +154,10 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
                                 "place (fzc sim --guard; phases select and coordinate; "
                                 "0: off)")
 @click.option("--guard-robots", is_flag=True,
-              help="train with the guard stopping moves for robots ahead, too (fzc sim "
-                   "--guard-robots; needs --guard; phase coordinate)")
+              help="train with the guard stopping moves for robots too: a robot ahead "
+                   "in the mover's scan, and any move that would make two robots overlap "
+                   "(fzc sim's --guard-robots, on in its fzc stack; needs --guard; phase "
+                   "coordinate)")
 @click.option("-q", "--quiet", is_flag=True, help="print nothing but errors")
 @guarded(1)
 def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm, pop, iters,
