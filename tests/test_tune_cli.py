@@ -91,13 +91,14 @@ def test_same_seed_same_bytes_with_one_or_two_workers(tmp_path):
 
 DRIVER = r"""
 import sys, time
-DELAY = float(sys.argv[1])
+STOP = int(sys.argv[1])
 from fzc.tune import checkpoint
 _save = checkpoint.save
 def save(path, fp, state):
     _save(path, fp, state)
     print("saved", state["iteration"], flush=True)
-    time.sleep(DELAY)
+    if state["iteration"] == STOP:  # hold here until the test's signal arrives
+        time.sleep(120)
 checkpoint.save = save
 from fzc.cli import main
 sys.argv = ["fzc"] + sys.argv[2:]
@@ -105,9 +106,11 @@ main()
 """
 
 
-def _start(argv, delay=0.4):
+def _start(argv, stop):
+    """fzc with `argv`, pausing after it saves iteration `stop` (however loaded the
+    machine, the signal then always lands mid-run, not after the run has ended)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    return subprocess.Popen([sys.executable, "-c", DRIVER, str(delay), *argv],
+    return subprocess.Popen([sys.executable, "-c", DRIVER, str(stop), *argv],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
                             cwd=str(ROOT))
 
@@ -130,7 +133,7 @@ def test_killed_or_interrupted_then_resumed_equals_uninterrupted(how, tmp_path):
     assert code == 0, out
     argv = args("select", cut / "out.fz", "--front", str(cut / "front"), "--quiet", pop=6,
                 iters=iters, seed=21)
-    proc = _start(argv)
+    proc = _start(argv, 2)
     try:
         _wait_for(proc, 2)
         proc.send_signal(signal.SIGKILL if how == "sigkill" else signal.SIGINT)
