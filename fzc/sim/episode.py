@@ -162,14 +162,18 @@ def _turning_back(b, Li):
 
 
 @_nb
-def _robot_in_the_way(i, X, Y, x1, y1, active, hid, D, reach):
+def _robot_near(i, X, Y, x1, y1, active, hid, D, reach, ahead_seen):
     """guard_robots: whether the move of robot i to (x1, y1) puts its centre within
-    `reach` of the centre of a robot it sees (active, not `hid`) that is nearer the
-    target (D; the lower index on a tie), and nearer that robot than robot i is now."""
+    `reach` of another active robot's centre, nearer that robot than robot i is now.
+    With `ahead_seen` (the right of way) only a robot it sees (not `hid`) that is
+    nearer the target (D; the lower index on a tie) counts; without it (the bumper,
+    `reach` a diameter: the bodies would overlap) every one does, seen or not, ahead
+    or not. The robots move one after another, each against the others' poses of the
+    moment, so with the bumper no move ever makes two robots overlap, or overlap more."""
     for k in range(X.shape[0]):
-        if k == i or not active[k] or hid[k]:
+        if k == i or not active[k]:
             continue
-        if not (D[k] < D[i] or (D[k] == D[i] and k < i)):
+        if ahead_seen and (hid[k] or not (D[k] < D[i] or (D[k] == D[i] and k < i))):
             continue  # the robot ahead has the right of way: never both stopped
         dx1, dy1 = X[k] - x1, Y[k] - y1
         d1 = math.sqrt(dx1 * dx1 + dy1 * dy1)
@@ -184,10 +188,10 @@ def _robot_in_the_way(i, X, Y, x1, y1, active, hid, D, reach):
 def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls, robots_too,
              bumper, active, hid, D, tx, ty):
     """guard: a move that would end within `guard` of an obstacle or wall (closer than
-    the robot is now), with `robots_too` within it of a robot ahead
-    (`_robot_in_the_way`), or with `bumper` touching any robot (`_touches`, at the pose
-    it would stop at: where it crosses the arrival circle, if it does), is not made;
-    the robot turns in place (`_turn_aside`)."""
+    the robot is now), with `robots_too` within it of a robot ahead, or with `bumper`
+    touching any robot (both `_robot_near`; the bumper at the pose it would stop at:
+    where it crosses the arrival circle, if it does), is not made; the robot turns in
+    place (`_turn_aside`)."""
     reach = w.radius + guard
     c1 = lidar.clearance(w, t + 1, x1, y1, reach + ds, u, Ls)
     stop = False
@@ -195,37 +199,17 @@ def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls, robo
         c0 = lidar.clearance(w, t + 1, X[i], Y[i], reach + ds, u, Ls)
         stop = c1 < c0  # else moving away, or along: let it
     if not stop and robots_too:
-        stop = _robot_in_the_way(i, X, Y, x1, y1, active, hid, D, w.radius + reach)
+        stop = _robot_near(i, X, Y, x1, y1, active, hid, D, w.radius + reach, True)
     if not stop and bumper:
+        ex, ey = x1, y1
         s = robots.crossing(X[i], Y[i], x1, y1, tx, ty, w.d_miss)
         if s >= 0.0:  # where it would stop, crossing the arrival circle
-            stop = _touches(i, X, Y, X[i] + s * (x1 - X[i]), Y[i] + s * (y1 - Y[i]), active,
-                            2.0 * w.radius)
-        else:
-            stop = _touches(i, X, Y, x1, y1, active, 2.0 * w.radius)
+            ex, ey = X[i] + s * (x1 - X[i]), Y[i] + s * (y1 - Y[i])
+        stop = _robot_near(i, X, Y, ex, ey, active, hid, D, 2.0 * w.radius, False)
     if not stop:
         blk[i] = 0
         return x1, y1, h1, ds
     return X[i], Y[i], _turn_aside(w, i, H, turn, Li, blk), 0.0
-
-
-@_nb
-def _touches(i, X, Y, x1, y1, active, reach):
-    """guard_robots' bumper: whether the move of robot i to (x1, y1) puts its centre
-    within `reach` (a diameter: the bodies overlap) of another active robot's centre,
-    seen or not, ahead or not, nearer that robot than robot i is now. The robots move
-    one after another, each against the others' poses of the moment, so no move ever
-    makes two robots overlap, or overlap more."""
-    for k in range(X.shape[0]):
-        if k == i or not active[k]:
-            continue
-        dx1, dy1 = X[k] - x1, Y[k] - y1
-        d1 = dx1 * dx1 + dy1 * dy1
-        if d1 < reach * reach:
-            dx0, dy0 = X[k] - X[i], Y[k] - Y[i]
-            if d1 < dx0 * dx0 + dy0 * dy0:
-                return True
-    return False
 
 
 @_nb
