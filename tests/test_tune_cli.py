@@ -90,7 +90,10 @@ def test_same_seed_same_bytes_with_one_or_two_workers(tmp_path):
 # ---------------------------------------------------------------- SIGKILL, Ctrl-C
 
 DRIVER = r"""
-import sys, time
+import signal, sys, time
+# Ctrl-C as at a terminal, even where the test runs in a background job, whose
+# children inherit SIGINT ignored (Python then installs no handler of its own)
+signal.signal(signal.SIGINT, signal.default_int_handler)
 STOP = int(sys.argv[1])
 from fzc.tune import checkpoint
 _save = checkpoint.save
