@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from fzc.repro.cli import repro
 from fzc.repro.evaluate import Plan, n_unseen, unseen_world_text, validation_world_text
 from fzc.repro.pipeline import Layout, reproduce
-from fzc.sim.stack import CLEAR, ESCAPE, GUARD, HOLD, SLOW
+from fzc.sim.stack import AHEAD, CLEAR, ESCAPE, GUARD, HOLD, SLOW
 from fzc.repro.report import table_one, targets
 from fzc.repro.train import (AGGREGATE, FILES, Budget, pick_chain, retarget_expects,
                              train_chain)
@@ -101,6 +101,7 @@ def test_results_are_sane(tiny_run):
         assert c["escape_after"] == (ESCAPE if "_held" in c["group"] else 0)
         assert c["slow_within"] == (SLOW if "_held" in c["group"] else 0.0)
         assert c["seek_clear"] == (CLEAR if "_held" in c["group"] else 0.0)
+        assert c["seek_ahead"] == (AHEAD if "_held" in c["group"] else 0.0)
         assert c["guard"] == (GUARD if "_held" in c["group"] else 0.0)
         assert c["blocked"] == 0 or "_held" in c["group"]  # guard stops: the guard's only
     # the installed files reproduce the tuner's phase-3 objectives

@@ -240,7 +240,7 @@ def test_fzc_stack_is_the_default_and_paper_turns_it_off(tmp_path):
     assert fzc.exit_code == 0 and paper.exit_code == 0, fzc.output + paper.output
     head = fzc.output.splitlines()[0]
     for said in ("stack fzc", "escape after 200 steps", "avoiding at v0 within 8 m",
-                 "seeking where the way is clear (8 m beside)",
+                 "seeking where the way is clear (8 m beside, 25 m ahead)",
                  "stopping 0.5 m short of obstacles", "lanes from a 12 m ring",
                  "waiting for the team 9 m out"):
         assert said in head, head
@@ -253,7 +253,29 @@ def test_fzc_stack_is_the_default_and_paper_turns_it_off(tmp_path):
     # a flag replaces the stack's value; 0 turns an option off
     off = CliRunner().invoke(sim, base + ["--escape-after", "0", "--seek-clear", "3"])
     head = off.output.splitlines()[0]
-    assert "escape" not in head and "(3 m beside)" in head and "9 m out" in head
+    assert "escape" not in head and "(3 m beside, 25 m ahead)" in head and "9 m out" in head
+
+
+def test_seek_ahead_flag(tmp_path):
+    """--seek-ahead: fzc's stack caps seek_clear's look ahead at 25 m, a flag replaces
+    it, 0 turns it off; with no seek_clear it is off by default and an error that names
+    the flag it needs when given."""
+    w = _team_world(tmp_path)
+    base = [str(w), "--rules", str(RULES / "trained"), "--robots", "2"]
+
+    def head(*extra, code=0):
+        r = CliRunner().invoke(sim, base + list(extra))
+        assert r.exit_code == code and "Traceback" not in r.output, r.output
+        return r.output.splitlines()[0] if code == 0 else r.output
+
+    assert "(8 m beside, 40 m ahead)" in head("--seek-ahead", "40")
+    assert "(8 m beside)" in head("--seek-ahead", "0")
+    assert "seeking where" not in head("--seek-clear", "0")  # nothing to cap: off
+    assert "(8 m beside)" in head("--stack", "paper", "--seek-clear", "8")
+    bad = head("--stack", "paper", "--seek-ahead", "25", code=1)
+    assert ("--seek-ahead needs a seek_clear to cap: --seek-clear M (the paper's stack "
+            "has none)") in bad
+    assert "Invalid value for '--seek-ahead'" in head("--seek-ahead", "-1", code=2)
 
 
 def test_guard_robots_flag(tmp_path):
@@ -344,6 +366,9 @@ def test_seek_clear_reaches_the_episode(tmp_path):
     assert "seeking where" not in plain
     assert "seeking where the way is clear (8 m beside)" in clear
     assert after > before + 0.1
+    ahead, further = share_seeking(["--seek-clear", "8", "--seek-ahead", "25"])
+    assert "(8 m beside, 25 m ahead)" in ahead
+    assert further > after  # the disc beyond 25 m no longer keeps them avoiding
     bad = CliRunner().invoke(sim, args + ["--seek-clear", "-1"])
     assert bad.exit_code == 2 and "Traceback" not in bad.output
 

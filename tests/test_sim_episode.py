@@ -434,21 +434,67 @@ def test_clear_to_reads_the_sector_toward_the_seek_point():
     f = episode._clear_to.py_func
     fov, rng = math.pi, 80.0
     L = np.full(7, 80.0)
-    assert f(0.0, L, 30.0, fov, rng, 8.0)
-    assert f(0.0, L, 300.0, fov, rng, 8.0)  # beyond the range: nothing seen there
-    assert not f(math.radians(95), L, 30.0, fov, rng, 8.0)  # outside the scan
+    assert f(0.0, L, 30.0, fov, rng, 8.0, 0.0)
+    assert f(0.0, L, 300.0, fov, rng, 8.0, 0.0)  # beyond the range: nothing seen there
+    assert not f(math.radians(95), L, 30.0, fov, rng, 8.0, 0.0)  # outside the scan
     near = L.copy()
     near[3] = 29.0  # the middle sector: something short of the point
-    assert not f(0.0, near, 30.0, fov, rng, 8.0)
-    assert f(0.0, near, 20.0, fov, rng, 8.0)  # ... but beyond a nearer one
+    assert not f(0.0, near, 30.0, fov, rng, 8.0, 0.0)
+    assert f(0.0, near, 20.0, fov, rng, 8.0, 0.0)  # ... but beyond a nearer one
     far = L.copy()
     far[3] = 79.0
-    assert not f(0.0, far, 300.0, fov, rng, 8.0)  # a point out of range needs nothing seen
+    assert not f(0.0, far, 300.0, fov, rng, 8.0, 0.0)  # a point out of range needs nothing seen
     beside = L.copy()
     beside[4] = 5.0  # the sector to the left of the middle one: too near beside the way
-    assert not f(0.0, beside, 30.0, fov, rng, 8.0)
-    assert f(0.0, beside, 30.0, fov, rng, 4.0)
-    assert f(math.radians(-80), beside, 30.0, fov, rng, 8.0)  # the rightmost: 0 and 1
+    assert not f(0.0, beside, 30.0, fov, rng, 8.0, 0.0)
+    assert f(0.0, beside, 30.0, fov, rng, 4.0, 0.0)
+    assert f(math.radians(-80), beside, 30.0, fov, rng, 8.0, 0.0)  # the rightmost: 0 and 1
+
+
+def test_clear_to_with_seek_ahead_reads_the_way_only_that_far():
+    """seek_ahead caps how far the sector toward the point must read clear: an
+    obstacle 30 m toward a point 300 m out blocks the way without it and not with 25,
+    but one at 20 m does; beside the way seek_clear still counts in full; and the cap
+    never asks for more than the point's distance or the lidar's range."""
+    from fzc.sim import episode
+
+    f = episode._clear_to.py_func
+    fov, rng = math.pi, 80.0
+    L = np.full(7, 80.0)
+    L[3] = 30.0
+    assert not f(0.0, L, 300.0, fov, rng, 8.0, 0.0)
+    assert f(0.0, L, 300.0, fov, rng, 8.0, 25.0)
+    assert not f(0.0, L, 300.0, fov, rng, 8.0, 31.0)
+    L[3] = 20.0
+    assert not f(0.0, L, 300.0, fov, rng, 8.0, 25.0)
+    assert f(0.0, L, 15.0, fov, rng, 8.0, 25.0)  # a point nearer than the cap: its distance
+    L[3] = 80.0
+    L[2] = 5.0
+    assert not f(0.0, L, 300.0, fov, rng, 8.0, 25.0)  # too near beside the way
+    L[2] = 80.0
+    assert f(0.0, np.full(7, 80.0), 300.0, fov, rng, 8.0, 500.0)  # at most the range
+
+
+def _avoiding_with_the_way_clear(w, opts, ahead):
+    """Steps in which a robot of the team avoids though its scan shows the way to the
+    target clear (episode._clear_to, 8 m beside and `ahead` on); every robot must
+    arrive without a collision."""
+    from fzc.sim import episode
+
+    trained = Controllers.from_dir(RULES / "trained")
+    fov, rng = math.radians(w.lidar.fov), w.lidar.range
+    tx, ty = w.scenario.target
+    res = run_episode(w, trained, opts, record=True)
+    assert res.all_arrived and not any(r.collisions for r in res.robots)
+    n = 0
+    for r in res.robots:
+        for t in range(r.steps):
+            x, y, h = r.trajectory[t]
+            b = math.remainder(math.atan2(ty - y, tx - x) - h, 2 * math.pi)
+            if r.behaviour[t] != episode.B_SEEK and episode._clear_to.py_func(
+                    b, r.lidar[t], math.hypot(tx - x, ty - y), fov, rng, 8.0, ahead):
+                n += 1
+    return n
 
 
 def test_seek_clear_seeks_whenever_the_way_is_clear():
@@ -456,28 +502,29 @@ def test_seek_clear_seeks_whenever_the_way_is_clear():
     with the way to the target clear. With seek_clear 8 m, no robot avoids in a step
     whose scan shows the way clear (the sector toward the target reading its distance,
     those beside it 8 m), and the team still arrives without a collision."""
-    from fzc.sim import episode
-
-    trained = Controllers.from_dir(RULES / "trained")
     w = _two_discs_world()
-    fov, rng = math.radians(w.lidar.fov), w.lidar.range
-    tx, ty = w.scenario.target
+    assert _avoiding_with_the_way_clear(w, Options(), 0.0) > 100
+    assert _avoiding_with_the_way_clear(w, Options(seek_clear=8.0), 0.0) == 0
 
-    def avoiding_with_the_way_clear(opts):
-        res = run_episode(w, trained, opts, record=True)
-        assert res.all_arrived and not any(r.collisions for r in res.robots)
-        n = 0
-        for r in res.robots:
-            for t in range(r.steps):
-                x, y, h = r.trajectory[t]
-                b = math.remainder(math.atan2(ty - y, tx - x) - h, 2 * math.pi)
-                if r.behaviour[t] != episode.B_SEEK and episode._clear_to.py_func(
-                        b, r.lidar[t], math.hypot(tx - x, ty - y), fov, rng, 8.0):
-                    n += 1
-        return n
 
-    assert avoiding_with_the_way_clear(Options()) > 100
-    assert avoiding_with_the_way_clear(Options(seek_clear=8.0)) == 0
+def test_seek_ahead_seeks_once_the_way_is_clear_that_far():
+    """With seek_clear alone a robot with the second disc 25-80 m toward the target
+    still avoids; with seek_ahead 25 none avoids in a step whose sector toward the
+    target reads 25 m (those beside it 8 m), and the team still arrives cleanly."""
+    w = _two_discs_world()
+    assert _avoiding_with_the_way_clear(w, Options(seek_clear=8.0), 25.0) > 100
+    assert _avoiding_with_the_way_clear(w, Options(seek_clear=8.0, seek_ahead=25.0),
+                                        25.0) == 0
+
+
+@pytest.mark.parametrize("bad", [-1.0, math.nan])
+def test_seek_ahead_is_a_distance_and_needs_seek_clear(ctl, bad):
+    from fzc.errors import FzError
+
+    with pytest.raises(FzError, match=r"seek_ahead is a distance >= 0 \(0: off\)"):
+        run_episode(world(), ctl, Options(seek_clear=8.0, seek_ahead=bad))
+    with pytest.raises(FzError, match=r"seek_ahead needs seek_clear > 0"):
+        run_episode(world(), ctl, Options(seek_ahead=25.0))
 
 
 @pytest.mark.parametrize("bad", [-1.0, math.nan])

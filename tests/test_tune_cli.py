@@ -410,7 +410,13 @@ def test_episode_options_are_checked():
              "--guard-robots means nothing in phase select (its worlds have one robot): "
              "it goes with phase coordinate"),
             (["--phase", "coordinate", "--guard-robots"], 1,
-             "--guard-robots needs a guard to stop moves by: --guard M")):
+             "--guard-robots needs a guard to stop moves by: --guard M"),
+            (["--phase", "select", "--seek-ahead", "25"], 1,
+             "--seek-ahead needs a seek_clear to cap: --seek-clear M"),
+            (["--phase", "avoid", "--seek-clear", "8", "--seek-ahead", "25"], 1,
+             "means nothing in phase avoid"),
+            (["--phase", "select", "--seek-ahead", "-1"], 2,
+             "Invalid value for '--seek-ahead'")):
         phase = extra[1]
         argv = ["tune", str(RULES / FILES[phase]), "--world", str(WORLDS / WORLD[phase]),
                 "--rules", str(RULES), "--pop", "4", "--iters", "1", *extra]

@@ -23,7 +23,8 @@
   "lanes"`, `lane_hold`; docs/worlds.md, "Waiting for the team"), with
   `escape_after` = `ESCAPE` (200 steps) against seek-avoid loops and
   `slow_within` = `SLOW` (8 m: avoiding at v0, the speed FLC1 trains at) and
-  `seek_clear` = `CLEAR` (8 m: seeking where the way is clear) and `guard` =
+  `seek_clear` = `CLEAR` (8 m: seeking where the way is clear), `seek_ahead` =
+  `AHEAD` (25 m: clear that far ahead is clear enough) and `guard` =
   `GUARD` (0.5 m: a move that would end that near an obstacle is not made; the
   robot turns in place), fzc's stack (fzc/sim/stack.py, `fzc sim`'s default): groups
   "teams_held", "noise_held", "unseen_held"; and the same without noise with
@@ -63,7 +64,7 @@ class Plan:
 
 # the "held" groups run fzc's stack (fzc/sim/stack.py, `fzc sim`'s default): lane_hold
 # HOLD and the episode options OPTIONS["fzc"] (escape_after, slow_within, seek_clear,
-# guard), each chosen on the development maps (docs/tuning.md)
+# seek_ahead, guard, guard_robots), each chosen on the development maps (docs/tuning.md)
 from ..sim.stack import HOLD, OPTIONS  # noqa: E402  (one place for the numbers)
 # the episode options a case's record carries (the "held" groups set them)
 SHOWN_OPTIONS = tuple(OPTIONS["fzc"])

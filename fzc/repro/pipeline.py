@@ -390,7 +390,9 @@ def notes(results: Dict) -> list:
                  f"seek-avoid loops after {held[0].get('escape_after', 0)} steps"
                  + (f", avoiding at no more than v0 with something within "
                     f"{held[0]['slow_within']:g} m ahead" if held[0].get("slow_within") else "")
-                 + (", seeking where the way is clear" if held[0].get("seek_clear") else "")
+                 + (", seeking where the way is clear"
+                    + (f" {held[0]['seek_ahead']:g} m ahead" if held[0].get("seek_ahead")
+                       else "") if held[0].get("seek_clear") else "")
                  + (f", stopping {held[0]['guard']:g} m short of obstacles"
                     + (" and never moving into another robot" if held[0].get("guard_robots")
                        else "")

@@ -252,12 +252,14 @@ def _held_target(results: Dict, group: str, what: str) -> List[Dict]:
     esc = cases[0].get("escape_after") or 0
     slow = cases[0].get("slow_within") or 0.0
     clear = cases[0].get("seek_clear") or 0.0
+    ahead = cases[0].get("seek_ahead") or 0.0
     guard = cases[0].get("guard") or 0.0
     bump = bool(cases[0].get("guard_robots"))
     model = HELD_MODEL.format(sensing=sensing, hold=hold,
                               escape=(f", `--escape-after {esc}`" if esc else "")
                               + (f", `--slow-within {slow:g}`" if slow else "")
                               + (f", `--seek-clear {clear:g}`" if clear else "")
+                              + (f", `--seek-ahead {ahead:g}`" if ahead else "")
                               + (f", `--guard {guard:g}`" if guard else "")
                               + (", `--guard-robots`" if bump else ""))
     stops = (f", {sum(c.get('blocked', 0) for c in cases)} guard stops (steps a robot was "
@@ -643,6 +645,8 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
              "trained at (`slow_within`)" if held[0].get("slow_within") else "")
           + (", and a robot the selector sends to avoid seeks instead while its way to "
              f"the target is clear, {held[0]['seek_clear']:g} m beside (`seek_clear`)"
+             + (f" and {held[0]['seek_ahead']:g} m ahead (`seek_ahead`: clear that far, "
+                "however cluttered the map is beyond)" if held[0].get("seek_ahead") else "")
              if held[0].get("seek_clear") else "")
           + (f", and a move that would end within {held[0]['guard']:g} m of an obstacle "
              "is not made: the robot turns in place instead (`guard`, a bumper's stop; "

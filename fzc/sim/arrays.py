@@ -28,7 +28,7 @@ Arrays = namedtuple("Arrays", [
 Opts = namedtuple("Opts", [
     "switch", "coordination", "theta_max_adj", "adj_sign", "switch_dist", "stop_clear",
     "d_bf", "avoid_scale", "escape_after", "escape_margin", "give_way", "give_way_angle",
-    "slow_within", "seek_clear", "guard", "guard_robots"])
+    "slow_within", "seek_clear", "seek_ahead", "guard", "guard_robots"])
 
 NOISE_STREAM = 1  # SeedSequence([seed, NOISE_STREAM]): apart from the clutter's stream
 

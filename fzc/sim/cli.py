@@ -16,7 +16,7 @@ import click
 
 from ..cliutil import echo_diags, guarded, refuse_overwrite, write_atomic
 from ..errors import Diagnostic, FzError
-from .stack import CLEAR, DEFAULT_STACK, ESCAPE, GUARD, HOLD, OPTIONS, SLOW, STACKS
+from .stack import AHEAD, CLEAR, DEFAULT_STACK, ESCAPE, GUARD, HOLD, OPTIONS, SLOW, STACKS
 from .stack import apply as apply_stack
 from .world_check import APPROACHES, MAX_STEPS
 
@@ -59,10 +59,9 @@ def _write(path: str, text: str) -> None:
 @click.option("--seed", type=int, default=None, help="replace [world] seed (clutter, noise)")
 @click.option("--stack", type=click.Choice(STACKS), default=DEFAULT_STACK, show_default=True,
               help="fzc: lanes with the team waiting 9 m out, --escape-after 200, "
-                   "--slow-within 8, --seek-clear 8, --guard 0.5, --guard-robots "
-                   "wherever the world file "
-                   "and the flags are silent; paper: the world file as it stands, every "
-                   "option off")
+                   "--slow-within 8, --seek-clear 8, --seek-ahead 25, --guard 0.5, "
+                   "--guard-robots wherever the world file and the flags are silent; "
+                   "paper: the world file as it stands, every option off")
 @click.option("--escape-after", type=click.IntRange(min=0, max=MAX_STEPS), default=None,
               help="a robot no nearer the target for N steps swaps its avoidance side, "
                    "or turns back to the target from a wall that leads away "
@@ -80,6 +79,11 @@ def _write(path: str, text: str) -> None:
               help="a robot the selector sends to avoid seeks instead while the sector "
                    "toward its target is clear to it and the sectors beside it beyond M "
                    f"metres (0: off; default: {CLEAR:g} with --stack fzc, 0 with paper)",
+              metavar="M")
+@click.option("--seek-ahead", type=click.FloatRange(min=0), default=None,
+              help="with --seek-clear, the sector toward the target need be clear no "
+                   "further than M metres (0: to the target or the lidar's range; "
+                   f"default: {AHEAD:g} with --stack fzc, 0 with paper)",
               metavar="M")
 @click.option("--guard", type=click.FloatRange(min=0), default=None, metavar="M",
               help="a move that would end within M metres of an obstacle is not made: the "
@@ -104,8 +108,8 @@ def _write(path: str, text: str) -> None:
                    f"not say: {HOLD:g})")
 @guarded(1)
 def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, seed, stack,
-        escape_after, give_way, slow_within, seek_clear, guard, guard_robots, see_robots,
-        approach, lane_hold):
+        escape_after, give_way, slow_within, seek_clear, seek_ahead, guard, guard_robots,
+        see_robots, approach, lane_hold):
     """Run WORLD.toml with fzc's control stack (--stack paper: the paper's); print
     per-robot results."""
     from .scenario import Controllers, Options, run_episode
@@ -126,6 +130,12 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     if guard_robots is None:  # the stack's, where a guard is left to stop moves by
         guard_robots = OPTIONS[stack]["guard_robots"] and opts.guard > 0
     opts = replace(opts, guard_robots=guard_robots)
+    if seek_ahead is None:  # the stack's, where seek_clear is left to cap
+        seek_ahead = OPTIONS[stack]["seek_ahead"] if opts.seek_clear > 0 else 0.0
+    elif seek_ahead and not opts.seek_clear:
+        raise FzError("--seek-ahead needs a seek_clear to cap: --seek-clear M"
+                      + (" (the paper's stack has none)" if seek_clear is None else ""))
+    opts = replace(opts, seek_ahead=seek_ahead)
     if guard_robots and not opts.guard:
         raise FzError("--guard-robots needs a guard to stop moves by: --guard M"
                       + (" (the paper's stack has none)" if guard is None else ""))
@@ -139,7 +149,8 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
                + (f", giving way within {give_way:g} m" if give_way else "")
                + (f", avoiding at v0 within {opts.slow_within:g} m" if opts.slow_within
                   else "")
-               + (f", seeking where the way is clear ({opts.seek_clear:g} m beside)"
+               + (f", seeking where the way is clear ({opts.seek_clear:g} m beside"
+                  + (f", {opts.seek_ahead:g} m ahead" if opts.seek_ahead else "") + ")"
                   if opts.seek_clear else "")
                + (f", stopping {opts.guard:g} m short of obstacles" if opts.guard else "")
                + (" and of robots (never overlapping)" if opts.guard_robots else "")

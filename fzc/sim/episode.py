@@ -18,7 +18,7 @@ One step, all robots seeing the poses of the step's start:
   3. FLC2 (if on): rank, (alpha_1, alpha_n), eq 3, heading offsets eqs 4-5;
   4. per robot: the switch (fuzzy selector, hand-coded, avoid-only,
      seek-only; with seek_clear, the selector's avoid is seek while the way to
-     the seek point is clear) picks seek (turn toward theta_tgt, or theta_adj with FLC2;
+     the seek point is clear, with seek_ahead that far ahead) picks seek (turn toward theta_tgt, or theta_adj with FLC2;
      with [scenario] approach = "lanes", toward the point of the robot's
      lane, approach.py, which also gives FLC2's D_i and the selector's d_tgt) or
      avoid (the avoidance controller's heading change, degrees -> radians;
@@ -141,15 +141,16 @@ def _front(Li):
 
 
 @_nb
-def _clear_to(b, Li, d, fov, rng, side):
+def _clear_to(b, Li, d, fov, rng, side, ahead):
     """seek_clear: the sector of scan Li (fov wide) that holds bearing b reads at least
     d (the distance to the seek point) or, for a point beyond the lidar's range rng,
-    nothing at all; and the sectors either side of it are clear beyond `side`."""
+    nothing at all, or (seek_ahead > 0) at least `ahead`, whichever is least; and the
+    sectors either side of it are clear beyond `side`."""
     S = Li.shape[0]
     if abs(b) >= 0.5 * fov:
         return False
     j = min(S - 1, max(0, int((b + 0.5 * fov) / (fov / S))))
-    if Li[j] < min(d, rng):
+    if Li[j] < min(d, rng if ahead <= 0.0 else min(rng, ahead)):
         return False
     return min(Li[max(0, j - 1)], Li[min(S - 1, j + 1)]) >= side
 
@@ -547,7 +548,8 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                 _keep(out1, SELECT_HOLD_OUT, hS, i)
                 seek = not (out1[0] < 0.5)  # 0 avoid, 1 seek; NaN (nothing fired): seek
                 if not seek and o.seek_clear > 0.0:  # its way to its seek point is clear
-                    seek = _clear_to(brg[i], L[i], Dsel[i], w.fov, w.lidar_range, o.seek_clear)
+                    seek = _clear_to(brg[i], L[i], Dsel[i], w.fov, w.lidar_range, o.seek_clear,
+                                     o.seek_ahead)
                 if back[i]:  # escape_after turned it back to its target
                     back[i] = _turning_back(brg[i], L[i])
                     seek = seek or back[i]

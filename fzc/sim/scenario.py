@@ -70,6 +70,13 @@ class Options:
     the obstacle is no longer in the way, as a Bug algorithm does, where the trained
     selector, which reads "very near" out to some 25 m, would follow it on round
     (docs/tuning.md, "Leaving the boundary when the way is clear").
+    seek_ahead (m; 0 is off: to the point or the lidar's range): with seek_clear, the
+    sector that holds the seek point's bearing need read no more than this, so a robot
+    leaves the boundary once nothing lies within seek_ahead toward its point, however
+    cluttered the map is beyond. In clutter some obstacle nearly always lies within
+    the lidar's 80 m range toward a far target, so without it seek_clear seldom fires
+    there, and a robot can go round a small obstacle again and again (docs/tuning.md,
+    "Looking only so far ahead").
     guard (m; 0, the paper's, is off): a move that would end within this distance of
     an obstacle or wall, nearer than the robot is now, is not made; the robot turns
     in place at its most, to the side its controller asked for (the side with more
@@ -114,6 +121,7 @@ class Options:
     give_way_angle: float = 60.0
     slow_within: float = 0.0
     seek_clear: float = 0.0
+    seek_ahead: float = 0.0
     guard: float = 0.0
     guard_robots: bool = False
 
@@ -138,6 +146,11 @@ class Options:
             raise FzError(f"slow_within is a distance >= 0 (0: off), not {self.slow_within!r}")
         if not self.seek_clear >= 0:
             raise FzError(f"seek_clear is a distance >= 0 (0: off), not {self.seek_clear!r}")
+        if not self.seek_ahead >= 0:
+            raise FzError(f"seek_ahead is a distance >= 0 (0: off), not {self.seek_ahead!r}")
+        if self.seek_ahead and not self.seek_clear > 0:
+            raise FzError("seek_ahead needs seek_clear > 0 (it caps how far ahead "
+                          "seek_clear reads the way)")
         if not self.guard >= 0:
             raise FzError(f"guard is a distance >= 0 (0: off), not {self.guard!r}")
         if self.guard_robots not in (True, False):
@@ -157,6 +170,7 @@ class Options:
                     give_way=float(self.give_way),
                     give_way_angle=math.radians(self.give_way_angle),
                     slow_within=float(self.slow_within), seek_clear=float(self.seek_clear),
+                    seek_ahead=float(self.seek_ahead),
                     guard=float(self.guard), guard_robots=bool(self.guard_robots))
 
 

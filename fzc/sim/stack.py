@@ -15,7 +15,7 @@ development maps (docs/tuning.md) and checked on maps no choice used:
 - a robot that avoids with something within SLOW m ahead moves at no more than
   v0, the speed its avoidance controller trained at (`slow_within`);
 - a robot the selector sends to avoid seeks while its way to the target is
-  clear, CLEAR m either side (`seek_clear`);
+  clear, CLEAR m either side and AHEAD m on (`seek_clear`, `seek_ahead`);
 - a move that would end within GUARD m of an obstacle is not made: the robot
   turns in place until it is free (`guard`);
 - nor is one that would end within GUARD m of a robot ahead in the mover's scan,
@@ -42,13 +42,14 @@ HOLD = 9.0  # m: lane_hold (inside the default 12 m lane ring, outside d_miss 5 
 ESCAPE = 200  # steps: escape_after
 SLOW = 8.0  # m: slow_within
 CLEAR = 8.0  # m: seek_clear
+AHEAD = 25.0  # m: seek_ahead (the trained selector's "very near" reach)
 GUARD = 0.5  # m: guard (a robot radius: no touching between poses at 1.5 v0, dt 0.5 s)
 
 # the episode options of each stack, as `Options` fields
 OPTIONS = {"fzc": {"escape_after": ESCAPE, "slow_within": SLOW, "seek_clear": CLEAR,
-                   "guard": GUARD, "guard_robots": True},
-           "paper": {"escape_after": 0, "slow_within": 0.0, "seek_clear": 0.0, "guard": 0.0,
-                     "guard_robots": False}}
+                   "seek_ahead": AHEAD, "guard": GUARD, "guard_robots": True},
+           "paper": {"escape_after": 0, "slow_within": 0.0, "seek_clear": 0.0,
+                     "seek_ahead": 0.0, "guard": 0.0, "guard_robots": False}}
 
 
 def _scenario_keys(world) -> frozenset:

@@ -5,7 +5,7 @@
              [--iters N] [--seed S] [--out OUT.fz] [--front DIR]
              [--checkpoint FILE] [--resume] [--workers N] [--scheduler ADDRESS]
              [--give-way M] [--escape-after N] [--slow-within M] [--seek-clear M]
-             [--guard M] [--guard-robots] [--quiet]
+             [--seek-ahead M] [--guard M] [--guard-robots] [--quiet]
 
 Exit codes: 0 done; 1 bad input (a missing world, a phase that does not fit
 the rule file, no tunable parameters, another run's checkpoint, ...), printed
@@ -149,6 +149,10 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
               metavar="M", help="train with robots seeking where the way to the target is "
                                 "clear (fzc sim --seek-clear; phases select and "
                                 "coordinate; 0: off)")
+@click.option("--seek-ahead", type=click.FloatRange(min=0), default=0.0, show_default=True,
+              metavar="M", help="with --seek-clear, the way toward the target need be clear "
+                                "no further than M metres (fzc sim --seek-ahead; phases "
+                                "select and coordinate; 0: off)")
 @click.option("--guard", type=click.FloatRange(min=0), default=0.0, show_default=True,
               metavar="M", help="train with robots that stop short of obstacles and turn in "
                                 "place (fzc sim --guard; phases select and coordinate; "
@@ -162,7 +166,7 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
 @guarded(1)
 def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm, pop, iters,
          seed, out, front_dir, checkpoint, resume, workers, scheduler, give_way, escape_after,
-         slow_within, seek_clear, guard, guard_robots, quiet):
+         slow_within, seek_clear, seek_ahead, guard, guard_robots, quiet):
     """Tune RULES.fz's parameters in one training phase (paper section IV)."""
     from ..sim.cli import default_rules
     from . import progress as prog
@@ -172,6 +176,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
     ph = phase(phase_name)
     if guard_robots and not guard:
         raise FzError("--guard-robots needs a guard to stop moves by: --guard M")
+    if seek_ahead and not seek_clear:
+        raise FzError("--seek-ahead needs a seek_clear to cap: --seek-clear M")
     if workers is not None and scheduler is not None:
         raise FzError("give --workers or --scheduler, not both")
     if workers is not None and workers < 1:
@@ -206,6 +212,7 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
     spec = ProblemSpec.from_files(phase_name, rules_file, worlds, rdir, system, aggregate,
                                   {"give_way": give_way, "escape_after": escape_after,
                                    "slow_within": slow_within, "seek_clear": seek_clear,
+                                   "seek_ahead": seek_ahead,
                                    "guard": guard, "guard_robots": guard_robots})
     problem = spec.build()
     if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box

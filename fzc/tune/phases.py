@@ -92,6 +92,7 @@ EPISODE_OPTIONS = {"give_way": ("select", "coordinate"),
                    "escape_after": ("select", "coordinate"),
                    "slow_within": ("coordinate",),  # FLC2 off (phase select): always v0
                    "seek_clear": ("select", "coordinate"),
+                   "seek_ahead": ("select", "coordinate"),  # with seek_clear
                    "guard": ("select", "coordinate"),  # phase avoid ends at D_min instead
                    "guard_robots": ("coordinate",)}  # the only phase with several robots
 

@@ -321,7 +321,7 @@ def header(problem, cfg: RunConfig, F_row, index: Optional[int] = None) -> Dict[
                           f"{len(worlds)} worlds")
     if problem.spec.episode:
         units = {"give_way": "m", "escape_after": "steps", "slow_within": "m", "seek_clear": "m",
-                 "guard": "m"}
+                 "seek_ahead": "m", "guard": "m"}
         h["episode"] = ", ".join(
             n if isinstance(v, bool) else f"{n} {v:g} {units.get(n, '')}".rstrip()
             for n, v in problem.spec.episode)
