@@ -8,7 +8,7 @@
     python benchmarks/teams.py DIR --lane-hold 9      # along lanes, waiting for the team
     python benchmarks/teams.py DIR --only dev --lane-hold 9   # on the 20 development maps
     python benchmarks/teams.py DIR --lane-hold 9 --escape-after 200 --slow-within 8 \
-        --seek-clear 8                                # as the report's "held" groups
+        --seek-clear 8 --seek-ahead 25 --guard 0.5 --guard-robots  # the report's "held" groups
 
 Each folder holds flc1_avoid.fz, flc1_select.fz and flc2.fz. The cases are the 17
 teams docs/tuning.md ("Training for teams") reports: the three validation maps of
@@ -22,7 +22,10 @@ the unseen maps' five kinds with other seeds (each seed plus 1000, 2000, 3000,
 4000), 60 teams: the development maps docs/tuning.md ("Waiting for the team")
 reports. Group "fresh" is sixty more (seeds plus 5000, 6000, 7000, 8000), kept out
 of every choice: they check a choice made on "dev" (docs/tuning.md, "Avoiding at
-the speed FLC1 learnt at"). Prints the figures; asserts nothing.
+the speed FLC1 learnt at"). Group "wide" is 120 more (seeds plus 9000 to 16000),
+for checks that need more teams than "fresh" has: a failure that hits one team in
+fifty (docs/tuning.md, "Looking only so far ahead"). Prints the figures; asserts
+nothing.
 """
 
 from __future__ import annotations
@@ -38,11 +41,12 @@ sys.path.insert(0, str(ROOT))
 GROUPS = ("val", "test", "corners")
 DEV_OFFSETS = (1000, 2000, 3000, 4000)  # seeds of the development maps: unseen seed + these
 FRESH_OFFSETS = (5000, 6000, 7000, 8000)  # ... and of the maps that check a choice
+WIDE_OFFSETS = tuple(range(9000, 17000, 1000))  # ... and more of them
 
 
 def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_hold=0.0,
-          escape_after=0, lane_wait=None, slow_within=0.0, seek_clear=0.0, guard=0.0,
-          guard_robots=False):
+          escape_after=0, lane_wait=None, slow_within=0.0, seek_clear=0.0, seek_ahead=0.0,
+          guard=0.0, guard_robots=False):
     """(label, world, Options) for each team (see_robots: [lidar] see_robots;
     give_way, escape_after, slow_within, seek_clear: the episode options; lane_hold: along lanes,
     waiting that far out; lane_wait: the hold's limit, None for the world's)."""
@@ -59,6 +63,7 @@ def cases(only=GROUPS, teams=(10, 20, 30), see_robots=True, give_way=0.0, lane_h
                 w = replace(w, scenario=replace(w.scenario, lane_wait=lane_wait))
         out.append((label, w, replace(o, give_way=give_way, escape_after=escape_after,
                                       slow_within=slow_within, seek_clear=seek_clear,
+                                      seek_ahead=seek_ahead,
                                       guard=guard, guard_robots=guard_robots)))
     return out
 
@@ -79,7 +84,8 @@ def _cases(only, teams):
             for n in teams:
                 out.append((f"{m} {n}", E._world(ROOT / "worlds" / f"{m}.toml", robots=n),
                             Options()))
-    for group, offsets in (("dev", DEV_OFFSETS), ("fresh", FRESH_OFFSETS)):
+    for group, offsets in (("dev", DEV_OFFSETS), ("fresh", FRESH_OFFSETS),
+                           ("wide", WIDE_OFFSETS)):
         if group not in only:
             continue
         for off in offsets:
@@ -114,7 +120,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("folders", nargs="+")
     ap.add_argument("--only", default=",".join(GROUPS),
-                    help="comma-separated groups: " + ", ".join(GROUPS + ("dev", "fresh")))
+                    help="comma-separated groups: " + ", ".join(GROUPS + ("dev", "fresh", "wide")))
     ap.add_argument("--no-see-robots", action="store_true",
                     help="[lidar] see_robots = false: the robots are not in each other's scans")
     ap.add_argument("--give-way", type=float, default=0.0, metavar="M",
@@ -130,6 +136,9 @@ def main(argv=None) -> int:
                          "at most v0")
     ap.add_argument("--seek-clear", type=float, default=0.0, metavar="M",
                     help="Options(seek_clear=M): seek where the way is clear, M m beside")
+    ap.add_argument("--seek-ahead", type=float, default=0.0, metavar="M",
+                    help="Options(seek_ahead=M): with --seek-clear, the way ahead need be "
+                         "clear no further than M m")
     ap.add_argument("--guard", type=float, default=0.0, metavar="M",
                     help="Options(guard=M): a move ending within M m of an obstacle is not "
                          "made; the robot turns in place")
@@ -144,7 +153,8 @@ def main(argv=None) -> int:
         team_cases = cases(only, see_robots=not args.no_see_robots, give_way=args.give_way,
                            lane_hold=args.lane_hold, escape_after=args.escape_after,
                            lane_wait=args.lane_wait, slow_within=args.slow_within,
-                           seek_clear=args.seek_clear, guard=args.guard,
+                           seek_clear=args.seek_clear, seek_ahead=args.seek_ahead,
+                           guard=args.guard,
                            guard_robots=args.guard_robots)
     except FzError as e:
         print(e, file=sys.stderr)
