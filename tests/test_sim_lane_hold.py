@@ -373,3 +373,34 @@ def test_any_team_on_an_open_map_arrives_together(ctl, starts, coord):
     res = run_episode(w, ctl, Options(coordination=coord), record=False)
     assert res.all_arrived
     assert res.arrival_spread < 1e-3
+
+
+def test_lane_gap_is_the_least_angle_between_active_lanes():
+    f = episode._lane_gap.py_func
+    phi = np.radians([-90.0, -78.0, -66.0, 170.0, -175.0])
+    active = np.ones(5, np.bool_)
+    assert math.degrees(f(phi, active)) == pytest.approx(12.0)  # -90 / -78, -78 / -66
+    active[1] = False
+    assert math.degrees(f(phi, active)) == pytest.approx(15.0)  # 170 / -175, across pi
+    active[:] = [True, False, False, False, False]
+    assert f(phi, active) == pytest.approx(2 * math.pi)  # one robot: nothing to cross
+
+
+def test_a_robot_going_round_does_not_turn_in_across_a_waiting_neighbour():
+    """30 robots in clutter under fzc's stack (a development map: teams.py's group
+    "wide"): lanes 12 deg apart, a robot going round the ring to its lane. Turning in as
+    far ahead as its turning radius allows (20 deg), it crossed the lane of the
+    neighbour waiting there and stood wedged between two waiting robots, the bumper
+    stopping it, 219 steps, and the team went in without it (spread 3.7 steps). Turning
+    in no earlier than halfway from the neighbour's lane, the team arrives together and
+    no robot is stopped more than a few steps."""
+    from fzc.repro import evaluate as E
+    from fzc.sim.stack import HOLD, OPTIONS
+
+    u = dict(E._UNSEEN[3], seed=E._UNSEEN[3]["seed"] + 13000, name="unseen_4+13000")
+    w = with_approach(E._world(E._map_text(u, "a development map"), "m.toml", robots=30),
+                      "lanes", HOLD)
+    res = run_episode(w, Controllers.from_dir(RULES / "trained"), Options(**OPTIONS["fzc"]))
+    assert res.all_arrived and res.arrival_spread <= 1.0
+    assert max(r.blocked for r in res.robots) < 50
+    assert sum(r.robot_contacts for r in res.robots) == 0

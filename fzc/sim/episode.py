@@ -255,6 +255,26 @@ FACE_WIDE = math.radians(60.0)  # ... and further than a step from it, this near
 HOLD_GAIN = 1.0  # m: how much nearer than before a robot on its way must come to count
 
 
+# lane_hold with guard_robots: a robot going round the ring turns in no further ahead
+# of its lane than this share of the least angle between two lanes (and no further than
+# its turning radius allows), so its turn never crosses the lane of a neighbour that
+# waits there, where the bumper would wedge it between two waiting robots
+LEAD_SHARE = 0.5
+
+
+@_nb
+def _lane_gap(phi, active):
+    """The least angle between two active robots' lanes (2 pi for one robot)."""
+    g = 2.0 * math.pi
+    for i in range(phi.shape[0]):
+        if not active[i]:
+            continue
+        for k in range(i + 1, phi.shape[0]):
+            if active[k]:
+                g = min(g, abs(robots.wrap(phi[i] - phi[k])))
+    return g
+
+
 @_nb
 def _hold_point(tx, ty, phi, hold):
     """Where robot with lane phi waits: on its lane, `hold` from the target."""
@@ -423,7 +443,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     lanes = w.lane_ring > 0.0
     lane_angle = approach.lane_angle(w.radius, w.d_miss, w.lane_gap)
     lane_lead = 0.0
-    if lanes:  # turn in a turning radius (at the top speed) before the lane
+    lead_t = 0.0
+    if lanes:  # turn in a turning radius (at the top speed) before the lane (lane_hold
+        # with guard_robots: at most LEAD_SHARE of the lanes' least gap, `lead_t`)
         lane_lead = min(math.pi / 4, coordinator.ALPHA_HI * w.v0 * w.dt / w.max_turn / w.lane_ring)
     phi = np.zeros(n)
     inb = np.zeros(n, np.bool_)
@@ -469,6 +491,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
         if lanes and (t == 0 or tx != w.targets[t - 1, 0] or ty != w.targets[t - 1, 1]):
             approach.free_bearings(w, t, tx, ty, free)  # a new target: new lanes
             approach.assign(X, Y, active, tx, ty, lane_angle, free, phi)
+            lead_t = lane_lead
+            if holds and o.guard_robots:  # no turning in across a waiting neighbour's lane
+                lead_t = min(lane_lead, LEAD_SHARE * _lane_gap(phi, active))
             inb[:] = False
             waiting[:] = False
             released = False
@@ -504,7 +529,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             if active[i]:
                 if lanes:
                     ax, ay, D[i], inb[i] = approach.guide(
-                        X[i], Y[i], tx, ty, w.lane_ring, w.d_miss, lane_lead, phi[i], inb[i],
+                        X[i], Y[i], tx, ty, w.lane_ring, w.d_miss, lead_t, phi[i], inb[i],
                         w.lane_hold if holds and not released and not waiting[i] else 0.0)
                     brg[i], Dsel[i] = robots.bearing(X[i], Y[i], H[i], ax, ay)
                 else:
