@@ -391,9 +391,10 @@ def test_a_robot_going_round_does_not_turn_in_across_a_waiting_neighbour():
     "wide"): lanes 12 deg apart, a robot going round the ring to its lane. Turning in as
     far ahead as its turning radius allows (20 deg), it crossed the lane of the
     neighbour waiting there and stood wedged between two waiting robots, the bumper
-    stopping it, 219 steps, and the team went in without it (spread 3.7 steps). Turning
-    in no earlier than halfway from the neighbour's lane, the team arrives together and
-    no robot is stopped more than a few steps."""
+    stopping it, 219 steps, and the team went in without it (spread 3.7 steps). With
+    lanes that close (no robot fits between two neighbours waiting 9 m out) it turns in
+    no earlier than halfway from the neighbour's lane: the team arrives together and no
+    robot is stopped more than a few steps."""
     from fzc.repro import evaluate as E
     from fzc.sim.stack import HOLD, OPTIONS
 

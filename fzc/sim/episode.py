@@ -255,10 +255,11 @@ FACE_WIDE = math.radians(60.0)  # ... and further than a step from it, this near
 HOLD_GAIN = 1.0  # m: how much nearer than before a robot on its way must come to count
 
 
-# lane_hold with guard_robots: a robot going round the ring turns in no further ahead
-# of its lane than this share of the least angle between two lanes (and no further than
-# its turning radius allows), so its turn never crosses the lane of a neighbour that
-# waits there, where the bumper would wedge it between two waiting robots
+# lane_hold with guard_robots, where two neighbours' hold points are less than two
+# diameters apart (no robot fits between them untouched): a robot going round the ring
+# turns in no further ahead of its lane than this share of the least angle between two
+# lanes (and no further than its turning radius allows), so its turn never crosses
+# the lane of a neighbour that waits there, where the bumper would wedge it
 LEAD_SHARE = 0.5
 
 
@@ -445,7 +446,7 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     lane_lead = 0.0
     lead_t = 0.0
     if lanes:  # turn in a turning radius (at the top speed) before the lane (lane_hold
-        # with guard_robots: at most LEAD_SHARE of the lanes' least gap, `lead_t`)
+        # with guard_robots and tight lanes: at most LEAD_SHARE of their least gap, `lead_t`)
         lane_lead = min(math.pi / 4, coordinator.ALPHA_HI * w.v0 * w.dt / w.max_turn / w.lane_ring)
     phi = np.zeros(n)
     inb = np.zeros(n, np.bool_)
@@ -493,7 +494,9 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
             approach.assign(X, Y, active, tx, ty, lane_angle, free, phi)
             lead_t = lane_lead
             if holds and o.guard_robots:  # no turning in across a waiting neighbour's lane
-                lead_t = min(lane_lead, LEAD_SHARE * _lane_gap(phi, active))
+                g = _lane_gap(phi, active)  # ... where no robot fits between two waiting
+                if 2.0 * w.lane_hold * math.sin(0.5 * g) < 4.0 * w.radius:
+                    lead_t = min(lane_lead, LEAD_SHARE * g)
             inb[:] = False
             waiting[:] = False
             released = False
