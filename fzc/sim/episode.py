@@ -18,9 +18,12 @@ One step, all robots seeing the poses of the step's start:
   3. FLC2 (if on): rank, (alpha_1, alpha_n), eq 3, heading offsets eqs 4-5;
   4. per robot: the switch (fuzzy selector, hand-coded, avoid-only,
      seek-only; with seek_clear, the selector's avoid is seek while the way to
-     the seek point is clear, with seek_ahead that far ahead) picks seek (turn toward theta_tgt, or theta_adj with FLC2;
-     with [scenario] approach = "lanes", toward the point of the robot's
-     lane, approach.py, which also gives FLC2's D_i and the selector's d_tgt) or
+     the seek point is clear, with seek_ahead as far as that) picks seek (turn
+     toward theta_tgt, or theta_adj with FLC2; with [scenario] approach =
+     "lanes", toward the point of the robot's lane, approach.py, which also
+     gives FLC2's D_i and the selector's d_tgt; with lane_hold and guard_robots,
+     lanes too close for a robot between two waiting ones are turned into no
+     earlier than halfway from the neighbour's, `LEAD_SHARE`) or
      avoid (the avoidance controller's heading change, degrees -> radians;
      with the fuzzy selector and escape_after, on the mirrored scan with the
      turn negated while the robot's side is swapped); its speed alpha_i v0
