@@ -214,6 +214,36 @@ def test_source_is_deterministic_marked_and_free_of_parameter_values(flc2):
     assert "0.55" not in src and "450" not in src  # values live in theta, not in the code
 
 
+def _call_nb_text(src):
+    start = src.index("def call_nb(")
+    return src[start:src.index("\n\n\n", start)]
+
+
+def test_k_of_x_writes_out_short_tables_and_loops_over_long_ones(flc2):
+    """The row path (rowpath.py) writes out flc2's 50 Gaussian entries but keeps the
+    loop over a table longer than 64 (3 inputs x 22 rules: 66), which numba would
+    otherwise take minutes to compile for a large rule base; either way k(x) gives
+    k.batch's bits."""
+    m, k = flc2
+    short = _call_nb_text(k.source)
+    assert "_Q_SQUARE[k" not in short and short.count("t = (") == 50
+    rng = np.random.default_rng(3)
+    lines = ["system wide: tsk 0", "  and: product"]
+    for i in range(3):
+        lines += [f"  input x{i} in [0, 10]"] + [f"    s{j} = gauss({2.5 * j}, 2)" for j in range(5)]
+    lines.append("  output y in [0, 1]")
+    lines += [f"  rule {r + 1}: if " + " and ".join(f"x{i} is s{r // 5 ** i % 5}" for i in range(3))
+              + f" then y = {rng.uniform():.3f}" for r in range(22)]  # 22 different rules
+    wide = fzc.load_text("\n".join(lines) + "\n", "wide.fz")
+    kw = wide.compile()
+    long_ = _call_nb_text(kw.source)
+    assert "for k in range(_Q_SQUARE.shape[0]):" in long_ and long_.count("t = (") == 2
+    X = rng.uniform(0, 10, (40, 3))
+    single = np.array([kw(x) for x in X])
+    assert np.array_equal(single, kw.batch(X))
+    assert np.allclose(single, ReferenceKernel(wide.system()).batch(X), rtol=1e-12, atol=1e-12)
+
+
 def test_cache_hit_and_atomic_shared_files(tmp_path, monkeypatch):
     """A second process loads the machine code from the cache; new parameter values
     make no new file; two processes compiling at once share one file."""

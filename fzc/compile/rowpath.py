@@ -7,7 +7,8 @@ on its reference count. So `call_nb(x, S, out)` takes the parameters, their
 derived values and the workspace as one array S = theta | aux | W, and its
 body is the kernel's own body (serial_nb's) specialised to one row: rows
 `X[lo + i, j]` become `x[j]`, `theta[k]`, `aux[k]` and `W[k]` become `S[...]`
-at fixed offsets, and the Gaussian tables are written out entry by entry.
+at fixed offsets, and the Gaussian tables, where short (`_UNROLL_MAX`), are
+written out entry by entry.
 Every operation is the one serial_nb does, in the same order, so the bits
 are the same. Where the body hands whole arrays to a helper (Mamdani
 outputs), call_nb calls serial_nb on views instead.
@@ -23,7 +24,12 @@ from typing import List, Sequence, Tuple
 
 from .scaffold import EXP_LOOP, table_loop, zero_loop
 
-_UNROLL_MAX = 2000  # table entries written out; longer tables keep their loop
+# Table entries written out; a longer table keeps its loop (the same operations in
+# the same order, so the same bits). Written out, each entry costs numba some 50-90
+# ms to compile and saves a few ns a call: flc2's 50 entries save about 5% of a
+# k(x) and cost 3 s of its first compile, while 6 inputs x 50 rules (300 entries)
+# took 147 s to compile against 5 s with the loop (benchmarks/bench_compile.py).
+_UNROLL_MAX = 64
 _NAMES = re.compile(r"\b(theta|aux|W)\[")
 _BARE = re.compile(r"\b(theta|aux|W|X|out)\b(?!\[)")
 
