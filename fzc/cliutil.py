@@ -186,6 +186,42 @@ def refuse_overwrite(output, inputs, option: str = "-o") -> None:
                                      str(output)))
 
 
+def check_writes(writes, inputs) -> None:
+    """Before any work: an FzError when a file a command will write would replace
+    one it reads, or another it writes, or cannot be written where it is named.
+    `writes` is [(option, path)] (path None: not written; "-": standard output),
+    `inputs` the paths it reads. Each folder is made as the command would make it,
+    and a file is created and removed in it, so that a run of an hour does not end
+    in "cannot write" (`fzc tune --out /proc/x.fz`)."""
+    named = [(o, p) for o, p in writes if p is not None and str(p) != "-"]
+    for k, (option, path) in enumerate(named):
+        refuse_overwrite(path, inputs, option)
+        for other, p2 in named[:k]:
+            if same_file(path, p2):
+                raise FzError(Diagnostic(f"{other} and {option} name the same file", str(path)))
+        probe_writable(path, option)
+
+
+def probe_writable(path, option: str) -> None:
+    """Make `path`'s folder (as writing it would) and check a file can be made there."""
+    p = Path(path)
+    if p.is_dir():
+        raise FzError(Diagnostic(f"{option} names a folder, not a file", str(p)))
+    parent = p.parent
+    for up in [parent, *parent.parents]:  # `--out base.toml/o.fz`: say what is in the way
+        if up.exists():
+            if not up.is_dir():
+                raise FzError(Diagnostic(f"{option}: {up} is a file, not a folder", str(p)))
+            break
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".probe", dir=str(parent))
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as e:
+        raise FzError(Diagnostic(f"{option}: cannot write here: {e.strerror or e}", str(p)))
+
+
 def _write_atomic(path: Path, data: Union[str, bytes]) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
     try:

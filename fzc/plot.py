@@ -25,6 +25,18 @@ def _figure(w: float, h: float):
     return fig
 
 
+def check_format(path, option: str = "--plot") -> None:
+    """Before the work that makes a figure: an FzError unless matplotlib writes
+    `path`'s suffix (none: PNG)."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    fmt = Path(str(path)).suffix.lstrip(".").lower() or "png"
+    kinds = FigureCanvasBase.get_supported_filetypes()
+    if fmt not in kinds:
+        raise FzError(Diagnostic(f"{option}: cannot write a .{fmt} figure", str(path),
+                                 hint="formats: " + ", ".join(sorted(kinds))))
+
+
 def _save(fig, path) -> None:
     try:
         import io

@@ -448,3 +448,57 @@ def test_the_default_rules_folder(tmp_path, monkeypatch):
     assert str(default_rules(str(world))) == "rules"
     shutil.copytree(RULES, here / "rules" / "trained", ignore=shutil.ignore_patterns("trained"))
     assert str(default_rules(str(world))) == "rules/trained"
+
+
+def _rules_copy(tmp_path):
+    rd = tmp_path / "rules"
+    rd.mkdir()
+    for f in ("flc1_avoid.fz", "flc1_select.fz", "flc2.fz"):
+        (rd / f).write_text((RULES / f).read_text())
+    return rd
+
+
+def test_outputs_are_checked_before_the_episode(small, tmp_path):
+    """--json and --plot may not replace the world, a rule file or each other, and a
+    figure format matplotlib does not write is refused before the episode runs."""
+    rd = _rules_copy(tmp_path)
+    before = (rd / "flc2.fz").read_text()
+    r = CliRunner().invoke(sim, [str(small), "--rules", str(rd), "--json", str(rd / "flc2.fz")])
+    assert r.exit_code == 1 and "--json would overwrite the input file" in r.output, r.output
+    assert (rd / "flc2.fz").read_text() == before
+    both = tmp_path / "o.svg"
+    r = run(small, "--json", both, "--plot", both)
+    assert r.exit_code == 1 and f"{both}: error: --json and --plot name the same file" in r.output
+    r = run(small, "--plot", tmp_path / "p.xyz")
+    assert r.exit_code == 1 and "--plot: cannot write a .xyz figure" in r.output
+    assert "robot" not in r.output  # no episode ran
+    r = run(small, "--json", small / "o.json")
+    assert r.exit_code == 1 and "is a file, not a folder" in r.output
+    assert not both.exists()
+    r = run(small, "--robots", 0)
+    assert r.exit_code == 2 and "Invalid value for '--robots'" in r.output
+    r = run(small, "--guard", "inf")
+    assert r.exit_code == 2 and "not a finite number" in r.output
+
+
+def test_a_selector_with_its_classes_swapped_is_refused_where_it_says_so(small, tmp_path):
+    """The episode reads the selector's class index (0 avoid, 1 seek): `seek | avoid`
+    would swap the behaviours silently, so it is an error at the output's line."""
+    rd = _rules_copy(tmp_path)
+    src = (rd / "flc1_select.fz").read_text()
+    line = next(i for i, ln in enumerate(src.splitlines(), 1)
+                if ln.strip().startswith("output behaviour"))
+    (rd / "flc1_select.fz").write_text(src.replace("behaviour: avoid | seek",
+                                                   "behaviour: seek | avoid"))
+    r = CliRunner().invoke(sim, [str(small), "--rules", str(rd)])
+    assert r.exit_code == 1, r.output
+    assert (f"{rd / 'flc1_select.fz'}:{line}:3: error: output behaviour: the simulator's "
+            "selector gives the classes avoid | seek, in this order; this one gives "
+            "seek | avoid") in r.output
+    (rd / "flc1_select.fz").write_text(src)
+    flc2 = (rd / "flc2.fz").read_text()
+    (rd / "flc2.fz").write_text(flc2.replace("D1", "D0"))
+    r = CliRunner().invoke(sim, [str(small), "--rules", str(rd)])
+    line = next(i for i, ln in enumerate(flc2.splitlines(), 1) if ln.startswith("system"))
+    assert r.exit_code == 1 and f"{rd / 'flc2.fz'}:{line}:8: error: system flc2: the " \
+        "simulator's flc2 controller takes inputs D1, Dn" in r.output, r.output

@@ -170,6 +170,9 @@ def _bad_cases(tmp_path):
     notune = tmp_path / "notune.fz"
     text = (RULES / "flc2.fz").read_text(encoding="utf-8")
     notune.write_text(text[: text.index("  tune\n")], encoding="utf-8")
+    notune_front = tmp_path / "front" / "solution-000.fz"  # a front's name
+    notune_front.parent.mkdir()
+    notune_front.write_text(text, encoding="utf-8")
     out = str(tmp_path / "o.fz")
     base = ["--rules", str(RULES), "--out", out, "--iters", "1", "--pop", "4"]
     f2, w3 = str(RULES / "flc2.fz"), str(WORLDS / "phase3.toml")
@@ -184,10 +187,14 @@ def _bad_cases(tmp_path):
          "rule file not found"),
         (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--pop", "2"], 2,
          "Invalid value for '--pop'"),
-        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--seed", "-1"], 1,
-         "--seed must be >= 0"),
-        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--workers", "0"], 1,
-         "--workers"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--seed", "-1"], 2,
+         "Invalid value for '--seed'"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--workers", "0"], 2,
+         "Invalid value for '--workers'"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--give-way", "nan"], 2,
+         "Invalid value for '--give-way'"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--slow-within", "inf"],
+         2, "Invalid value for '--slow-within'"),
         (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--workers", "999"], 1,
          "--workers 999"),
         (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--workers", "1",
@@ -198,6 +205,19 @@ def _bad_cases(tmp_path):
          1, "overwrite the file being tuned"),
         (["tune", f2, "--phase", "coordinate", "--world", w3, "--rules", str(tmp_path), "--out",
           out], 1, "is not in this folder"),
+        # outputs that would replace an input or each other, or cannot be written
+        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--checkpoint", w3], 1,
+         f"{w3}: error: --checkpoint would overwrite the input file {w3}"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--checkpoint", out], 1,
+         f"{out}: error: --out and --checkpoint name the same file"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, "--rules", str(RULES), "--out",
+          str(RULES / "flc1_select.fz")], 1, "--out would overwrite the input file"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--front",
+          str(tmp_path / "notune.fz")], 2, "Invalid value for '--front'"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, "--rules", str(RULES), "--out",
+          str(tmp_path / "notune.fz" / "o.fz")], 1, "notune.fz is a file, not a folder"),
+        (["tune", str(notune_front), "--phase", "coordinate", "--world", w3, *base,
+          "--front", str(tmp_path / "front")], 1, "--front would replace or remove the input"),
         (["tune", f2, "--phase", "fly", "--world", w3], 2, "Invalid value for '--phase'"),
         (["tune", f2, "--world", w3], 2, "Missing option '--phase'"),
         (["tune", f2, "--phase", "coordinate", "--algorithm", "ga"], 2,
@@ -206,9 +226,31 @@ def _bad_cases(tmp_path):
 
 
 def test_bad_arguments_fail_clearly_without_a_traceback(tmp_path):
+    before = {f: (RULES / f).read_bytes() for f in ("flc1_select.fz", "flc2.fz")}
     for argv, code, message in _bad_cases(tmp_path):
         got, out = run(argv)
         assert got == code and message in out and "Traceback" not in out, (argv, got, out)
+    assert {f: (RULES / f).read_bytes() for f in before} == before
+    assert not (tmp_path / "o.fz").exists()  # every case refused before the run
+
+
+def test_a_start_that_ends_every_episode_at_once_is_refused_before_the_run(tmp_path):
+    """Phase avoid ends an episode whose scan reads within D_MIN of an obstacle (eq
+    19): a start that close makes every candidate inf, so it is said at the start's
+    line before any iteration, not after the budget as "no feasible solution"."""
+    w = tmp_path / "close.toml"
+    w.write_text("[world]\nsize = [100, 100]\nmax_steps = 30\n[[obstacle]]\n"
+                 "type = \"circle\"\ncenter = [50, 50]\nradius = 5\n[scenario]\n"
+                 "target = [90, 90]\nstarts = [[55.55, 50, 1.57]]\n")
+    argv = ["tune", str(RULES / "flc1_avoid.fz"), "--phase", "avoid", "--world", str(w),
+            "--rules", str(RULES), "--out", str(tmp_path / "o.fz"), "--iters", "1", "--pop", "4"]
+    code, out = run(argv)
+    assert code == 1 and f"{w}:10: error: [scenario] starts: start 1 (55.55, 50) reads an " \
+        "obstacle within 0.1 m" in out and "iteration" not in out, out
+    w.write_text(w.read_text().replace("[[55.55, 50, 1.57]]", "[[88, 88, 0]]"))
+    code, out = run(argv)
+    assert code == 1 and "start 1 (88, 88) is within d_miss (5 m) of the target" in out, out
+    assert not (tmp_path / "o.fz").exists()
 
 
 def test_default_world_comes_from_the_phase(tmp_path, monkeypatch):

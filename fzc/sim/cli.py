@@ -14,7 +14,8 @@ from pathlib import Path
 
 import click
 
-from ..cliutil import echo_diags, guarded, refuse_overwrite, write_atomic
+from ..cliutil import (FiniteFloatRange, check_writes, echo_diags, guarded, refuse_overwrite,
+                       write_atomic)
 from ..errors import Diagnostic, FzError
 from .stack import AHEAD, CLEAR, DEFAULT_STACK, ESCAPE, GUARD, HOLD, OPTIONS, SLOW, STACKS
 from .stack import apply as apply_stack
@@ -48,7 +49,7 @@ def _write(path: str, text: str) -> None:
 @click.option("--rules", "rules_dir", type=click.Path(file_okay=False), default=None,
               help="folder with flc1_avoid.fz, flc1_select.fz, flc2.fz "
                    "(default: rules/trained if it exists, else rules/)")
-@click.option("--robots", type=int, default=None, help="use the first N starts")
+@click.option("--robots", type=click.IntRange(min=1), default=None, help="use the first N starts")
 @click.option("--switch", type=click.Choice(["fuzzy", "handcoded"]), default="fuzzy",
               show_default=True, help="FLC1's behaviour selector, or Fig 8's hand-coded switch")
 @click.option("--no-coordination", is_flag=True, help="FLC2 off: every robot at nominal speed")
@@ -56,7 +57,7 @@ def _write(path: str, text: str) -> None:
               help="write the episode (trajectories, scans, speeds) as JSON")
 @click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
               help="draw the map and the trajectories (PNG)")
-@click.option("--seed", type=int, default=None, help="replace [world] seed (clutter, noise)")
+@click.option("--seed", type=click.IntRange(min=0), default=None, help="replace [world] seed (clutter, noise)")
 @click.option("--stack", type=click.Choice(STACKS), default=DEFAULT_STACK, show_default=True,
               help="fzc: lanes with the team waiting 9 m out, --escape-after 200, "
                    "--slow-within 8, --seek-clear 8, --seek-ahead 25, --guard 0.5, "
@@ -67,25 +68,25 @@ def _write(path: str, text: str) -> None:
                    "or turns back to the target from a wall that leads away "
                    f"(0: off, the paper's selector; at most {MAX_STEPS}, the most steps "
                    f"a world runs; default: {ESCAPE} with --stack fzc, 0 with paper)")
-@click.option("--give-way", type=click.FloatRange(min=0), default=0.0, show_default=True,
+@click.option("--give-way", type=FiniteFloatRange(min=0), default=0.0, show_default=True,
               help="a robot with another within M metres ahead (60 deg either side) moves "
                    "at 0.5 v0 (0: off)", metavar="M")
-@click.option("--slow-within", type=click.FloatRange(min=0), default=None,
+@click.option("--slow-within", type=FiniteFloatRange(min=0), default=None,
               help="a robot avoiding with something within M metres ahead moves at no "
                    "more than v0, the speed its avoidance was trained at (0: off; "
                    f"default: {SLOW:g} with --stack fzc, 0 with paper)",
               metavar="M")
-@click.option("--seek-clear", type=click.FloatRange(min=0), default=None,
+@click.option("--seek-clear", type=FiniteFloatRange(min=0), default=None,
               help="a robot the selector sends to avoid seeks instead while the sector "
                    "toward its target is clear to it and the sectors beside it beyond M "
                    f"metres (0: off; default: {CLEAR:g} with --stack fzc, 0 with paper)",
               metavar="M")
-@click.option("--seek-ahead", type=click.FloatRange(min=0), default=None,
+@click.option("--seek-ahead", type=FiniteFloatRange(min=0), default=None,
               help="with --seek-clear, the sector toward the target need be clear no "
                    "further than M metres (0: to the target or the lidar's range; "
                    f"default: {AHEAD:g} with --stack fzc, 0 with paper)",
               metavar="M")
-@click.option("--guard", type=click.FloatRange(min=0), default=None, metavar="M",
+@click.option("--guard", type=FiniteFloatRange(min=0), default=None, metavar="M",
               help="a move that would end within M metres of an obstacle is not made: the "
                    "robot turns in place until it is free (0: off; default: "
                    f"{GUARD:g} with --stack fzc, 0 with paper)")
@@ -101,7 +102,7 @@ def _write(path: str, text: str) -> None:
               help="replace [scenario] approach: every robot seeks the target (point, the "
                    "paper's) or each comes in along its own lane round it (lanes; the "
                    "default with --stack fzc where the world does not say)")
-@click.option("--lane-hold", type=click.FloatRange(min=0), default=None, metavar="M",
+@click.option("--lane-hold", type=FiniteFloatRange(min=0), default=None, metavar="M",
               help="replace [scenario] lane_hold: with lanes, each robot waits in its lane "
                    "M metres from the target until the team is there, then all go in "
                    "together (0: no wait; default with --stack fzc where the world does "
@@ -112,14 +113,17 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
         see_robots, approach, lane_hold):
     """Run WORLD.toml with fzc's control stack (--stack paper: the paper's); print
     per-robot results."""
-    from .scenario import Controllers, Options, run_episode
+    from .scenario import FILES, Controllers, Options, run_episode
     from .world import load_world
 
-    if seed is not None and seed < 0:
-        raise FzError(Diagnostic(f"--seed must be >= 0, got {seed}", world))
-    refuse_overwrite(json_out, [world], "--json")
-    refuse_overwrite(plot_out, [world, json_out], "--plot")
     w = load_world(world, seed=seed)
+    rdir = Path(rules_dir) if rules_dir else default_rules(world)
+    if plot_out:
+        from ..plot import check_format
+
+        check_format(plot_out)
+    check_writes([("--json", json_out), ("--plot", plot_out)],  # before the episode
+                 [world] + [rdir / f for f in FILES])
     if robots is not None:
         w = w.with_robots(robots)
     w = apply_stack(w, stack, approach, lane_hold, see_robots)
@@ -140,7 +144,6 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
         raise FzError("--guard-robots needs a guard to stop moves by: --guard M"
                       + (" (the paper's stack has none)" if guard is None else ""))
     echo_diags(w.warnings)
-    rdir = Path(rules_dir) if rules_dir else default_rules(world)
     ctl = Controllers.from_dir(rdir)
     res = run_episode(w, ctl, opts, record=bool(json_out or plot_out))
     click.echo(f"{w.name}: {w.n_robots} robots, rules {rdir}, stack {stack}, switch {switch}, "

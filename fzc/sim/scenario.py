@@ -222,7 +222,7 @@ class Controllers:
 
         d = Path(rules_dir)
         mods = [load(d / f) for f in FILES]
-        ks = [m.compile() for m in mods]
+        ks = [m.compile(role_system(m, role).name) for m, role in zip(mods, ROLES)]
         out = mods[0].system().outputs[0]
         unit = out.unit or "deg"
         if unit not in ("deg", "rad"):
@@ -248,6 +248,53 @@ class Controllers:
                 idx = [int(v) for v in getattr(_module_of(k)[1], f"HOLD_{what}", ())]
                 lines.append(f"{role.upper()}_HOLD_{what} = np.array({idx!r}, dtype=np.int64)")
         return load_source(template[:a] + "\n".join(lines) + template[b:])
+
+
+SELECT_CLASSES = ("avoid", "seek")  # the episode reads the selector's class index: 0, 1
+
+
+def role_system(mod, role: str, name: Optional[str] = None):
+    """The system of module `mod` that plays the simulator's `role` (avoid, select,
+    flc2): the named one, the file's only one, or the only one whose inputs and
+    outputs fit; an FzError at the file's line where it does not fit, or, for the
+    selector, where its output's classes are not `avoid | seek` in this order (the
+    episode reads the class index: a file declaring `seek | avoid` would swap the
+    behaviours without a word)."""
+    io = dict(zip(ROLES, (AVOID_IO, SELECT_IO, FLC2_IO)))[role]
+
+    def fits(s):
+        return (tuple(s.input_names), tuple(s.output_names)) == io
+
+    if name is not None or len(mod.systems) <= 1:
+        s = mod.system(name)
+    else:
+        ok = [s for s in mod.systems if fits(s)]
+        if len(ok) != 1:
+            second = mod.systems[1]
+            raise mod._smap.error(
+                f"this file has {len(mod.systems)} systems "
+                f"({', '.join(x.name for x in mod.systems)}) and {len(ok) or 'none'} of them "
+                f"fit{'s' if len(ok) == 1 else ''} the simulator's {role} controller (inputs "
+                f"{', '.join(io[0])}; outputs {', '.join(io[1])}): keep one in the file",
+                second.name_span or second.span)
+        s = ok[0]
+    if not fits(s):
+        raise mod._smap.error(
+            f"system {s.name}: the simulator's {role} controller takes inputs "
+            f"{', '.join(io[0])} and gives {', '.join(io[1])} (in this order); this one "
+            f"takes {', '.join(s.input_names) or 'none'} and gives "
+            f"{', '.join(s.output_names) or 'none'}", s.name_span or s.span)
+    if role == "select":
+        out = s.outputs[0]
+        if tuple(out.classes) != SELECT_CLASSES:
+            got = (" | ".join(out.classes) if out.classes else
+                   "a number" + (f" in [{out.range.lo:g}, {out.range.hi:g}]"
+                                 if out.range is not None else ""))
+            raise mod._smap.error(
+                f"output {out.name}: the simulator's selector gives the classes "
+                f"{' | '.join(SELECT_CLASSES)}, in this order; this one gives {got}",
+                out.span, hint=f"declare `output {out.name}: {' | '.join(SELECT_CLASSES)}`")
+    return s
 
 
 def _unit_diag(mod, out, message: str) -> Diagnostic:

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import click
 
-from ..cliutil import echo_diags, guarded, same_file
+from ..cliutil import FiniteFloatRange, echo_diags, guarded, same_file
 from ..errors import Diagnostic, FzError
 
 MAX_POP = 100_000  # as fzc/tune/run.py (not imported here: it pulls in numpy)
@@ -56,6 +56,33 @@ def default_checkpoint(out: str) -> str:
     p = Path(out)
     stem = p.name[:-3] if p.name.endswith(".fz") else p.name
     return str(p.with_name(stem + ".checkpoint.json"))
+
+
+def _check_outputs(rules_file, worlds, rdir, out, checkpoint, front_dir) -> None:
+    """Before the run: no file it writes (--out, the history beside it, the
+    checkpoint, the front) replaces one it reads (the rule file, the worlds, the
+    fixed controllers) or another it writes, and each can be written; the folders
+    are made (--out results/flc2.fz makes results/, as a user expects)."""
+    import re
+
+    from ..cliutil import check_writes
+    from ..sim.scenario import FILES
+    from .run import history_path
+
+    inputs = [rules_file, *worlds, *(rdir / f for f in FILES)]
+    writes = [("--out", out), ("the history (beside --out)", history_path(out)),
+              ("--checkpoint", checkpoint)]
+    if front_dir:
+        d = Path(front_dir)
+        if d.exists() and not d.is_dir():
+            raise FzError(Diagnostic("--front names a file, not a folder", front_dir))
+        for f in inputs:  # the front's files are written, and older ones removed
+            if (re.fullmatch(r"solution-[0-9]{3}.*\.fz|front\.csv|front\.png", Path(f).name)
+                    and same_file(Path(f).parent, d)):
+                raise FzError(Diagnostic(f"--front would replace or remove the input file {f}",
+                                         str(f)))
+        writes += [("--front", d / "front.csv")]
+    check_writes(writes, inputs)
 
 
 def _phase_warnings(phase: str, worlds) -> list:
@@ -120,7 +147,7 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
               help="population size")
 @click.option("--iters", type=click.IntRange(min=1), default=None,
               help="iterations (default: 200 for avoid and select, 100 for coordinate)")
-@click.option("--seed", type=int, default=0, show_default=True, help="the run's random seed")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="the run's random seed")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="the chosen solution (default: RULES.tuned.fz beside RULES.fz)")
 @click.option("--front", "front_dir", type=click.Path(file_okay=False), default=None,
@@ -128,11 +155,11 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
 @click.option("--checkpoint", type=click.Path(dir_okay=False), default=None,
               help="state after every iteration (default: OUT's name with .checkpoint.json)")
 @click.option("--resume", is_flag=True, help="continue from the checkpoint")
-@click.option("--workers", type=int, default=None,
+@click.option("--workers", type=click.IntRange(min=1), default=None,
               help="threads evaluating the population in this process (default: every core)")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="evaluate on a dask.distributed cluster (tcp://HOST:PORT)")
-@click.option("--give-way", type=click.FloatRange(min=0), default=0.0, show_default=True,
+@click.option("--give-way", type=FiniteFloatRange(min=0), default=0.0, show_default=True,
               metavar="M", help="train with robots giving way (fzc sim --give-way): a robot "
                                 "with another within M metres ahead moves at 0.5 v0 (phases "
                                 "select and coordinate; 0: off)")
@@ -141,19 +168,19 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
               help="train with robots escaping seek-avoid cycles (fzc sim --escape-after): "
                    "no nearer the target for N steps, a robot swaps its avoidance side "
                    "(phases select and coordinate; 0: off)")
-@click.option("--slow-within", type=click.FloatRange(min=0), default=0.0, show_default=True,
+@click.option("--slow-within", type=FiniteFloatRange(min=0), default=0.0, show_default=True,
               metavar="M", help="train with robots avoiding at no more than v0 with "
                                 "something within M metres ahead (fzc sim --slow-within; "
                                 "phase coordinate; 0: off)")
-@click.option("--seek-clear", type=click.FloatRange(min=0), default=0.0, show_default=True,
+@click.option("--seek-clear", type=FiniteFloatRange(min=0), default=0.0, show_default=True,
               metavar="M", help="train with robots seeking where the way to the target is "
                                 "clear (fzc sim --seek-clear; phases select and "
                                 "coordinate; 0: off)")
-@click.option("--seek-ahead", type=click.FloatRange(min=0), default=0.0, show_default=True,
+@click.option("--seek-ahead", type=FiniteFloatRange(min=0), default=0.0, show_default=True,
               metavar="M", help="with --seek-clear, the way toward the target need be clear "
                                 "no further than M metres (fzc sim --seek-ahead; phases "
                                 "select and coordinate; 0: off)")
-@click.option("--guard", type=click.FloatRange(min=0), default=0.0, show_default=True,
+@click.option("--guard", type=FiniteFloatRange(min=0), default=0.0, show_default=True,
               metavar="M", help="train with robots that stop short of obstacles and turn in "
                                 "place (fzc sim --guard; phases select and coordinate; "
                                 "0: off)")
@@ -202,12 +229,7 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
     if same_file(out, rules_file):
         raise FzError(Diagnostic("--out would overwrite the file being tuned", out))
     checkpoint = checkpoint or default_checkpoint(out)
-    for f in (out, checkpoint):  # --out results/flc2.fz makes results/, as a user expects
-        try:
-            Path(f).parent.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise FzError(Diagnostic(f"cannot make the folder: {e.strerror or e}",
-                                     str(Path(f).parent)))
+    _check_outputs(rules_file, worlds, rdir, out, checkpoint, front_dir)
 
     spec = ProblemSpec.from_files(phase_name, rules_file, worlds, rdir, system, aggregate,
                                   {"give_way": give_way, "escape_after": escape_after,
@@ -215,6 +237,7 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
                                    "seek_ahead": seek_ahead,
                                    "guard": guard, "guard_robots": guard_robots})
     problem = spec.build()
+    problem.check_worlds()  # a start that ends every episode at once: say so now
     if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box
         echo_diags([d for w in problem.worlds for d in w.warnings]
                    + _phase_warnings(ph.name, problem.worlds))

@@ -41,6 +41,7 @@ problem, used for caching and for the checkpoint's fingerprint.
 from __future__ import annotations
 
 import hashlib
+import math
 import json
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -407,7 +408,7 @@ class Problem:
 
     def __init__(self, spec: ProblemSpec):
         from ..module import load_text
-        from ..sim.scenario import ROLES, Controllers
+        from ..sim.scenario import ROLES, Controllers, role_system
         from ..sim.world import parse_world
 
         self.spec = spec
@@ -442,7 +443,8 @@ class Problem:
             mods[role] = load_text(src.text, src.path)
         kernels = []
         for role in ROLES:
-            kernels.append(mods[role].compile(self.system if role == ph.role else None))
+            s = role_system(mods[role], role, self.system if role == ph.role else None)
+            kernels.append(mods[role].compile(s.name))
         avoid_mod = mods["avoid"]
         unit = (avoid_mod.system(kernels[0].system).outputs[0].unit or "deg")
         names = tuple(mods[r].path for r in ROLES)
@@ -484,6 +486,42 @@ class Problem:
         return np.where(np.isfinite(s), s, np.inf)
 
     # ------------------------------------------------------------ evaluation
+    def check_worlds(self) -> None:
+        """Before a run: an FzError at a world's start when its episode ends before the
+        first move whatever the parameters (a start already at the target, or, in
+        phase avoid, one whose scan reads within D_MIN of an obstacle: eq 19's stop).
+        Every candidate would score inf, and the run would end, after its whole budget,
+        in "no feasible solution"."""
+        from ..sim.scenario import run_population
+        from ..sim.toml_lines import TomlLines
+
+        T = self.thetas(self.x0[None, :])
+        for src, w in zip(self.spec.worlds, self.worlds):
+            res = run_population(w, self.controllers, T, self.phase.role, self.options)
+            if res.steps[0] > 0:
+                continue
+            lines = TomlLines(src.text)
+            d_miss = w.scenario.d_miss
+            for i, (x, y, _) in enumerate(w.scenario.starts):
+                tx, ty = w.target_at(0)
+                if math.hypot(x - tx, y - ty) <= d_miss:
+                    why, other = (f"is within d_miss ({d_miss:g} m) of the target: it has "
+                                  "arrived before it moves"), "the target"
+                elif self.options.stop_on_clearance is not None:
+                    why = (f"reads an obstacle within {self.options.stop_on_clearance:g} m "
+                           f"of the robot's edge in its first scan, which ends a phase-"
+                           f"{self.phase.name} episode at once (eq 19)")
+                    other = "the obstacle"
+                else:
+                    continue
+                line = lines.element("scenario", 0, "starts", (i,))
+                raise FzError(Diagnostic(
+                    f"[scenario] starts: start {i + 1} ({x:g}, {y:g}) {why}; every "
+                    "candidate would score inf", src.path, line,
+                    hint=f"move the start, or {other}"))
+            raise FzError(Diagnostic("the episode ends at step 0 whatever the parameters",
+                                     src.path))
+
     def objectives_of(self, res, world=None) -> np.ndarray:
         """A population result's objectives (P, 2) in `world` (default: the first)."""
         world = self.world if world is None else world
