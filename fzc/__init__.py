@@ -9,7 +9,24 @@
 
 __version__ = "0.1.0"
 
-from .errors import Diagnostic, FzError
-from .module import Module, load, load_text
-
 __all__ = ["load", "load_text", "Module", "FzError", "Diagnostic", "__version__"]
+
+# The names above are imported when first used (PEP 562), so that `import fzc` costs
+# nothing until they are: the `fzc` command (fzc/entry.py) can then catch Ctrl-C from
+# its first instruction, before numpy and lark load.
+_HOME = {"load": "module", "load_text": "module", "Module": "module",
+         "FzError": "errors", "Diagnostic": "errors"}
+
+
+def __getattr__(name):
+    if name in _HOME:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'fzc' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -211,6 +211,30 @@ def test_files_written_atomically_get_an_ordinary_mode(tmp_path):
 
 
 def test_an_error_about_no_file_names_no_file():
-    r = run("tune", str(RULES / "flc2.fz"), "--phase", "coordinate", "--seed", "-1")
+    r = run("tune", str(RULES / "flc2.fz"), "--phase", "coordinate", "--seek-ahead", "5")
     assert r.exit_code != 0
-    assert r.output.strip().splitlines()[-1] == "error: --seed must be >= 0, got -1"
+    assert (r.output.strip().splitlines()[-1]
+            == "error: --seek-ahead needs a seek_clear to cap: --seek-clear M")
+
+
+def test_the_entry_point_turns_an_early_ctrl_c_into_a_line(monkeypatch, capsys):
+    """Ctrl-C while the modules load (before any command's own handler) prints
+    `fzc: interrupted` and exits 130, as during a command: no traceback."""
+    import fzc.cli
+    from fzc.entry import main as entry
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(fzc.cli, "main", interrupted)
+    with pytest.raises(SystemExit) as e:
+        entry(["check", "x.fz"])
+    assert e.value.code == 130
+    err = capsys.readouterr().err
+    assert err == "fzc: interrupted\n"
+
+
+def test_the_fzc_command_runs_through_the_entry_point():
+    r = subprocess.run([sys.executable, "-m", "fzc", "check", str(RULES / "flc2.fz")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0 and "ok (1 system)" in r.stdout, r.stdout + r.stderr

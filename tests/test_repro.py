@@ -326,6 +326,37 @@ def test_cli_refuses_bad_arguments(tmp_path):
                                    str(tmp_path)])
     assert r.exit_code == 1 and "flc1_avoid.fz" in r.output
     assert "Traceback" not in r.output
+    r = CliRunner().invoke(repro, ["--quick", "--workers", "0", "--out", str(tmp_path / "w")])
+    assert r.exit_code == 2 and "Invalid value for '--workers'" in r.output
+
+
+def test_cli_checks_every_world_and_rule_file_before_training(tmp_path):
+    """A typo in an evaluation world is found before the 20 minutes of training,
+    and nothing is written."""
+    worlds = tmp_path / "worlds"
+    worlds.mkdir()
+    for p in (ROOT / "worlds").glob("*.toml"):
+        (worlds / p.name).write_text(p.read_text(encoding="utf-8"), encoding="utf-8")
+    bad = worlds / "test_a.toml"
+    text = bad.read_text(encoding="utf-8") + "bogus_key = 1\n"
+    bad.write_text(text, encoding="utf-8")
+    out = tmp_path / "out"
+    r = CliRunner().invoke(repro, ["--quick", "--worlds", str(worlds), "--out", str(out)])
+    assert r.exit_code == 1, r.output
+    assert f"{bad}:{text.count(chr(10))}: error: [scenario]: unknown key 'bogus_key'" in r.output
+    assert not out.exists()
+    rules = tmp_path / "rules"
+    rules.mkdir()
+    for f in FILES.values():
+        (rules / f).write_text((RULES / f).read_text(encoding="utf-8"), encoding="utf-8")
+    sel = rules / FILES["select"]
+    sel.write_text(sel.read_text(encoding="utf-8").replace("avoid | seek", "seek | avoid"),
+                   encoding="utf-8")
+    bad.write_text(text.replace("bogus_key = 1\n", ""), encoding="utf-8")
+    r = CliRunner().invoke(repro, ["--quick", "--worlds", str(worlds), "--rules", str(rules),
+                                   "--out", str(out)])
+    assert r.exit_code == 1 and "gives the classes avoid | seek, in this order" in r.output
+    assert not out.exists()
 
 
 def test_validation_maps_choose_the_installed_chain(tiny_run):

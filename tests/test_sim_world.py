@@ -111,6 +111,17 @@ def test_shipped_worlds_match_the_paper():
      "w.toml:1: error: [[generate]] 1: placed only"),
     ("[world]\nsize = [100, 100\n" + MINIMAL, "w.toml:3:1: error: TOML: unclosed array"),
     ("[world]\nname = 3\n" + MINIMAL, "w.toml:2: error: [world] name: expected a string"),
+    # a misspelt required key is the typo, not "missing key": its line, and the key meant
+    ("[[obstacle]]\ntype = \"circle\"\ncentre = [50, 50]\nradius = 2\n" + MINIMAL,
+     "w.toml:3: error: [[obstacle]] 1: unknown key 'centre'\n    centre = [50, 50]\n"
+     "    hint: did you mean 'center'?"),
+    ("[scenario]\ntarget = [90, 90]\nstart = [[10, 10, 0]]\n",
+     "w.toml:3: error: [scenario]: unknown key 'start'"),
+    # values shown as TOML writes them, the whole point where one element is bad
+    ("[[obstacle]]\ntype = \"polygon\"\npoints = [[30, 30], [50, \"a\"], [50, 50]]\n" + MINIMAL,
+     'w.toml:3: error: [[obstacle]] 1 points: expected [x, y] (element 2), got [50, "a"]'),
+    ("[[obstacle]]\ntype = \"circle\"\ncenter = {x = 5}\nradius = 2\n" + MINIMAL,
+     "center: expected [x, y], got a table {x = 5}"),
 ])
 def test_bad_worlds_say_where(text, want):
     assert want in error_of(text)

@@ -302,3 +302,19 @@ def test_chunks_of_a_population_score_as_the_whole_on_every_world(two_worlds):
     whole = p.evaluate(X)
     parts = np.vstack([evaluate_chunk(p.spec, X[:2]), evaluate_chunk(p.spec, X[2:])])
     assert parts.tobytes() == whole.tobytes()
+
+
+def test_an_edited_checkpoint_is_refused_naming_its_file(problem, tmp_path):
+    """The algorithm's own check of its state (another algorithm's, say) names the
+    checkpoint, as every other damaged-checkpoint error does."""
+    c = tmp_path / "c.json"
+    tune(problem, RunConfig("mgapso", pop=4, iters=1, seed=1), checkpoint=str(c))
+    text = c.read_text(encoding="utf-8")
+    assert text.count('"mgapso"') >= 1
+    c.write_text(text.replace('"mgapso"', '"pso"'), encoding="utf-8")
+    with pytest.raises(FzError) as e:
+        tune(problem, RunConfig("mgapso", pop=4, iters=2, seed=1), checkpoint=str(c),
+             resume=True)
+    d = e.value.diagnostics[0]
+    assert d.path == str(c) and d.message.startswith("cannot resume: the checkpoint is of "
+                                                      "algorithm 'pso'"), d.render()

@@ -34,7 +34,7 @@ MAX_RUNS = 1000  # seeds; each trains 3 chains (one per algorithm) of ~30 s at t
 @click.option("--quick", is_flag=True, help="tiny budgets: checks the pipeline in minutes")
 @click.option("--out", type=click.Path(file_okay=False), default=None,
               help="put everything (runs, trained rules, report, figures) in DIR")
-@click.option("--seed", type=int, default=0, show_default=True,
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
               help="the first run's seed (run k uses seed + k - 1)")
 @click.option("--rules", "source", type=click.Path(file_okay=False), default="rules",
               show_default=True, help="the hand-set rule files every run starts from")
@@ -42,7 +42,7 @@ MAX_RUNS = 1000  # seeds; each trains 3 chains (one per algorithm) of ~30 s at t
               show_default=True,
               help="folder with the training worlds (phase1-3, train_*), test_a, test_b, "
                    "corners .toml")
-@click.option("--workers", type=int, default=None,
+@click.option("--workers", type=click.IntRange(min=1), default=None,
               help="threads evaluating a population (default: every core)")
 @click.option("--retrain", is_flag=True,
               help="run every phase again, even those finished before with the same settings")
@@ -71,6 +71,9 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
     for w in needed:
         if not (Path(worlds) / w).is_file():
             raise FzError(f"{worlds}: no {w} here (--worlds names the worlds folder)")
+    if workers is not None and workers < 1:
+        raise FzError(f"--workers must be at least 1, got {workers}")
+    _check_inputs(source, worlds, FILES, needed)
     layout = Layout.default(quick, out, source, worlds)
     budget = QUICK if quick else FULL
     say = (lambda s: None) if quiet else (lambda s: click.echo(s, err=True))
@@ -81,6 +84,21 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
         where = (f"trained rules: {layout.trained}" if res["installed"]["ok"] else
                  f"trained rules NOT installed (install check): candidate in {layout.candidate}")
         click.echo(f"report: {layout.report}; {where}; {res['times']['total'] / 60:.1f} min")
+
+
+def _check_inputs(source, worlds, files, needed) -> None:
+    """Every world and hand-set rule file read and checked before the first of the
+    training's 20 minutes, so that a typo in test_a.toml is not found after them."""
+    from pathlib import Path
+
+    from ..module import load
+    from ..sim.scenario import role_system
+    from ..sim.world import load_world
+
+    for w in dict.fromkeys(needed):
+        load_world(str(Path(worlds) / w))
+    for role, f in files.items():
+        role_system(load(str(Path(source) / f)), {"coordinate": "flc2"}.get(role, role))
 
 
 if __name__ == "__main__":  # python -m fzc.repro.cli

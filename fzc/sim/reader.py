@@ -9,6 +9,8 @@ to its default).
 
 from __future__ import annotations
 
+import difflib
+import json
 import math
 from typing import Any, Dict, Optional, Sequence, Tuple
 
@@ -37,8 +39,23 @@ def _is_num(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _toml(v) -> str:
+    """v as TOML writes it (a string quoted, true/false, [a, b], {k = v})."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v, ensure_ascii=False)
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {_toml(x)}" for k, x in v.items()) + "}"
+    return str(v)
+
+
 def _show(v) -> str:
-    s = repr(v) if isinstance(v, str) else str(v).replace("True", "true").replace("False", "false")
+    s = _toml(v)
+    if isinstance(v, dict):
+        s = "a table " + s
     return s if len(s) <= 40 else s[:37] + "..."
 
 
@@ -80,6 +97,12 @@ class Table:
         self._used.add(key)
         if key not in self.data:
             if default is REQUIRED:
+                near = difflib.get_close_matches(
+                    key, [k for k in self.data if k not in self._used], n=1, cutoff=0.6)
+                if near:  # `centre = ...` for center: the typo, not "missing center"
+                    raise self.src.error(f"{self.label}: unknown key '{near[0]}'",
+                                         self.src.lines.find_key(self.name, self.index, near[0])
+                                         or self.line(None), f"did you mean '{key}'?")
                 raise self.fail(None, f"missing key '{key}'")
             return default
         return self.data[key]
@@ -118,7 +141,8 @@ class Table:
 
     def check_vec(self, key, v, n, *, integer=False, path: Tuple[int, ...] = (), what=""):
         what = what or f"an array of {n} {'integers' if integer else 'numbers'}"
-        if not isinstance(v, list) or len(v) != n:
+        if not isinstance(v, list) or len(v) != n or not all(
+                _is_num(x) and not (integer and isinstance(x, float)) for x in v):
             raise self.fail(key, f"expected {what}, got {_show(v)}", path)
         return tuple(self.check_num(key, x, integer=integer, path=path + (i,), what=what)
                      for i, x in enumerate(v))

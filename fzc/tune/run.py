@@ -234,8 +234,11 @@ def tune(problem, cfg: RunConfig, evaluate: Optional[Callable] = None,
             if len(history) != done or getattr(opt, "iteration", done) != done:
                 raise ValueError(f"iteration {done}, but {len(history)} history rows and the "
                                  f"algorithm at iteration {getattr(opt, 'iteration', done)}")
-        except FzError:
-            raise
+        except FzError as e:  # an algorithm's own check (mgapso.py): name the file
+            if any(d.path for d in e.diagnostics):
+                raise
+            raise FzError(Diagnostic(f"cannot resume: {e.diagnostics[0].message}",
+                                     str(checkpoint))) from None
         except (KeyError, TypeError, ValueError, AttributeError, IndexError) as e:
             what = f"no {e}" if isinstance(e, KeyError) else str(e)
             raise FzError(Diagnostic(f"damaged checkpoint: {what}", str(checkpoint)))
