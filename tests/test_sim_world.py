@@ -111,6 +111,10 @@ def test_shipped_worlds_match_the_paper():
      "w.toml:1: error: [[generate]] 1: placed only"),
     ("[world]\nsize = [100, 100\n" + MINIMAL, "w.toml:3:1: error: TOML: unclosed array"),
     ("[world]\nname = 3\n" + MINIMAL, "w.toml:2: error: [world] name: expected a string"),
+    ("[world]\nsize = [100, 100]\n[[generate]]\ncount = 3\nregion = [200, 200, 300, 300]\n"
+     + MINIMAL, "w.toml:5: error: [[generate]] 1 region: lies outside the box [0, 100] x [0, 100]"),
+    ("[world]\nsize = [100, 100]\n[scenario]\ntarget = [90, 90]\nd_miss = 1e5\nstarts = [[10, 10, 0]]\n",
+     "w.toml:5: error: [scenario] d_miss: the arrival circle (100000 m) is wider than"),
     # a misspelt required key is the typo, not "missing key": its line, and the key meant
     ("[[obstacle]]\ntype = \"circle\"\ncentre = [50, 50]\nradius = 2\n" + MINIMAL,
      "w.toml:3: error: [[obstacle]] 1: unknown key 'centre'\n    centre = [50, 50]\n"

@@ -178,6 +178,10 @@ def _clutter(t: Table, size) -> Clutter:
     region = t.vec("region", 4, None, what="[x0, y0, x1, y1] in m")
     if region is not None and not (region[0] < region[2] and region[1] < region[3]):
         raise t.fail("region", "needs x0 < x1 and y0 < y1")
+    if region is not None and (region[2] <= 0 or region[3] <= 0 or region[0] >= size[0]
+                               or region[1] >= size[1]):
+        raise t.fail("region", f"lies outside the box [0, {size[0]:g}] x [0, {size[1]:g}]: "
+                               "no obstacle can be placed in it")
     shape = t.choice("shape", ("polygon", "circle"), "polygon")
     if shape == "circle" and t.has("vertices"):
         raise t.fail("vertices", "'vertices' does not apply to circle clutter")
@@ -191,6 +195,10 @@ def _clutter(t: Table, size) -> Clutter:
 def _scenario(t: Table, max_steps: int, size) -> Scenario:
     target = t.vec("target", 2, what="[x, y] in m")
     d_miss = t.num("d_miss", 5.0, lo=0, lo_open=True, unit="m")
+    if d_miss > math.hypot(*size):
+        raise t.fail("d_miss", f"the arrival circle ({d_miss:g} m) is wider than the box's "
+                               f"diagonal ({math.hypot(*size):.4g} m): every robot has "
+                               "arrived before it moves")
     starts = t.points("starts", 3, 1)
     retarget = []
     rts = t.raw("retarget", [])
