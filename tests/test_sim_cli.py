@@ -502,3 +502,16 @@ def test_a_selector_with_its_classes_swapped_is_refused_where_it_says_so(small, 
     line = next(i for i, ln in enumerate(flc2.splitlines(), 1) if ln.startswith("system"))
     assert r.exit_code == 1 and f"{rd / 'flc2.fz'}:{line}:8: error: system flc2: the " \
         "simulator's flc2 controller takes inputs D1, Dn" in r.output, r.output
+
+
+def test_dash_reads_the_world_from_stdin_and_writes_json_to_stdout(small):
+    r = CliRunner().invoke(sim, ["-", "--rules", str(RULES), "--robots", "1"],
+                           input=small.read_text())
+    assert r.exit_code == 0 and "arrived:" in r.output, r.output
+    r = CliRunner().invoke(sim, ["-", "--rules", str(RULES)], input="[world]\n")
+    assert r.exit_code == 1 and "<stdin>:1: error: missing table [scenario]" in r.output
+    r = CliRunner().invoke(sim, [str(small), "--rules", str(RULES), "--robots", "1",
+                                 "--json", "-"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)  # nothing but the JSON on stdout: the summary went to stderr
+    assert len(d["robots"]) == 1 and "arrived:" in r.stderr

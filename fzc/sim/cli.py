@@ -38,6 +38,9 @@ def default_rules(world_path: str) -> Path:
 
 
 def _write(path: str, text: str) -> None:
+    if path == "-":  # --json -: the JSON on standard output (the summary went to stderr)
+        click.echo(text)
+        return
     try:
         write_atomic(Path(path), text)
     except OSError as e:
@@ -54,7 +57,8 @@ def _write(path: str, text: str) -> None:
               show_default=True, help="FLC1's behaviour selector, or Fig 8's hand-coded switch")
 @click.option("--no-coordination", is_flag=True, help="FLC2 off: every robot at nominal speed")
 @click.option("--json", "json_out", type=click.Path(dir_okay=False), default=None,
-              help="write the episode (trajectories, scans, speeds) as JSON")
+              help="write the episode (trajectories, scans, speeds) as JSON (-: to "
+                   "standard output, the summary then to standard error)")
 @click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
               help="draw the map and the trajectories (PNG)")
 @click.option("--seed", type=click.IntRange(min=0), default=None, help="replace [world] seed (clutter, noise)")
@@ -112,11 +116,17 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
         escape_after, give_way, slow_within, seek_clear, seek_ahead, guard, guard_robots,
         see_robots, approach, lane_hold):
     """Run WORLD.toml with fzc's control stack (--stack paper: the paper's); print
-    per-robot results."""
+    per-robot results. WORLD - reads the world from standard input."""
     from .scenario import FILES, Controllers, Options, run_episode
     from .world import load_world
 
-    w = load_world(world, seed=seed)
+    if world == "-":  # the world from standard input, its errors at <stdin>:LINE
+        from ..cliutil import read_text
+        from .world import parse_world
+
+        w = parse_world(read_text("-"), "<stdin>", seed=seed)
+    else:
+        w = load_world(world, seed=seed)
     rdir = Path(rules_dir) if rules_dir else default_rules(world)
     if plot_out:
         from ..plot import check_format
@@ -124,6 +134,7 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
         check_format(plot_out)
     check_writes([("--json", json_out), ("--plot", plot_out)],  # before the episode
                  [world] + [rdir / f for f in FILES])
+    say = (lambda s: click.echo(s, err=True)) if json_out == "-" else click.echo
     if robots is not None:
         w = w.with_robots(robots)
     w = apply_stack(w, stack, approach, lane_hold, see_robots)
@@ -146,7 +157,7 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     echo_diags(w.warnings)
     ctl = Controllers.from_dir(rdir)
     res = run_episode(w, ctl, opts, record=bool(json_out or plot_out))
-    click.echo(f"{w.name}: {w.n_robots} robots, rules {rdir}, stack {stack}, switch {switch}, "
+    say(f"{w.name}: {w.n_robots} robots, rules {rdir}, stack {stack}, switch {switch}, "
                f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}"
                + (f", escape after {opts.escape_after} steps" if opts.escape_after else "")
                + (f", giving way within {give_way:g} m" if give_way else "")
@@ -162,7 +173,7 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
                   if w.scenario.approach == "lanes" else "")
                + (f", waiting for the team {w.scenario.lane_hold:g} m out"
                   if w.scenario.approach == "lanes" and w.scenario.lane_hold else ""))
-    click.echo(res.summary())
+    say(res.summary())
     if json_out:
         _write(json_out, res.dumps())
     if plot_out:
