@@ -4,11 +4,13 @@ codes without tracebacks, reading inputs, and writing files atomically."""
 from __future__ import annotations
 
 import functools
+import glob
 import math
 import os
 import stat
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import List, Union
 
@@ -242,6 +244,26 @@ def _write_atomic(path: Path, data: Union[str, bytes]) -> None:
         except OSError:
             pass
         raise
+    _sweep_stale(path)
+
+
+STALE_S = 600  # a temporary file is live for one write: one this old was left by a kill
+
+
+def _sweep_stale(path: Path) -> None:
+    """Remove the temporary files of earlier writes of `path` that a SIGKILL left
+    behind (`.NAME.xxxxxxxx.tmp`, older than STALE_S): a run killed while writing its
+    checkpoint leaves one, and resuming it writes the same file again."""
+    cutoff = time.time() - STALE_S
+    try:
+        for old in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+            try:
+                if old.is_file() and old.stat().st_mtime < cutoff:
+                    old.unlink()
+            except OSError:
+                pass
+    except OSError:
+        pass
 
 
 def read_text(path: str) -> str:

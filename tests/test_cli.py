@@ -238,3 +238,22 @@ def test_the_fzc_command_runs_through_the_entry_point():
     r = subprocess.run([sys.executable, "-m", "fzc", "check", str(RULES / "flc2.fz")],
                        capture_output=True, text=True)
     assert r.returncode == 0 and "ok (1 system)" in r.stdout, r.stdout + r.stderr
+
+
+def test_an_atomic_write_sweeps_the_temporary_files_a_kill_left(tmp_path):
+    """A SIGKILL mid-write leaves `.NAME.xxxx.tmp`; the next write of NAME removes
+    those older than cliutil.STALE_S and leaves fresh ones (a write in progress) alone."""
+    from fzc.cliutil import STALE_S, write_atomic
+
+    target = tmp_path / "run.checkpoint.json"
+    old = tmp_path / ".run.checkpoint.json.abc123.tmp"
+    fresh = tmp_path / ".run.checkpoint.json.def456.tmp"
+    other = tmp_path / ".other.json.abc123.tmp"
+    for p in (old, fresh, other):
+        p.write_text("half")
+    past = os.path.getmtime(old) - STALE_S - 5
+    os.utime(old, (past, past))
+    os.utime(other, (past, past))
+    write_atomic(target, "{}")
+    assert target.read_text() == "{}" and not old.exists()
+    assert fresh.exists() and other.exists()
