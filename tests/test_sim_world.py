@@ -126,6 +126,10 @@ def test_shipped_worlds_match_the_paper():
      'w.toml:3: error: [[obstacle]] 1 points: expected [x, y] (element 2), got [50, "a"]'),
     ("[[obstacle]]\ntype = \"circle\"\ncenter = {x = 5}\nradius = 2\n" + MINIMAL,
      "center: expected [x, y], got a table {x = 5}"),
+    ("[[obstacle]]\ntype = \"circle\"\nradius = 2\ncenter.x = 5\n" + MINIMAL,
+     "w.toml:4: error: [[obstacle]] 1 center: expected [x, y], got a table {x = 5}"),
+    (MINIMAL + "\n[scenario.retarget]\nstep = 5\ntarget = [1, 1]\n",
+     "w.toml:5: error: [scenario] retarget: must be an array of tables"),
 ])
 def test_bad_worlds_say_where(text, want):
     assert want in error_of(text)

@@ -82,7 +82,10 @@ class Table:
             return L.table(self.name, self.index)
         if path:
             return L.element(self.name, self.index, key, path)
-        return L.key(self.name, self.index, key)
+        # a key written as a table of its own ([scenario.retarget] for an array of
+        # them, or dotted: center.x = 5) is at that table's line, not the parent's
+        return (L.find_key(self.name, self.index, key) or L.table(self._sub(key), self.index)
+                or L.table(self.name, self.index))
 
     def fail(self, key: Optional[str], message: str, path: Tuple[int, ...] = (),
              hint: Optional[str] = None) -> FzError:
