@@ -25,10 +25,11 @@ from typing import List, Sequence, Tuple
 from .scaffold import EXP_LOOP, table_loop, zero_loop
 
 # Table entries written out; a longer table keeps its loop (the same operations in
-# the same order, so the same bits). Written out, each entry costs numba some 50-90
-# ms to compile and saves a few ns a call: flc2's 50 entries save about 5% of a
-# k(x) and cost 3 s of its first compile, while 6 inputs x 50 rules (300 entries)
-# took 147 s to compile against 5 s with the loop (benchmarks/bench_compile.py).
+# the same order, so the same bits). Written out, an entry saves a few ns a call and
+# costs numba ever more compile time as the function grows: 6 inputs x 50 rules (300
+# entries) compiled in 39 s written out against 8 s with the loop, 100 rules in 250 s
+# against 9 s, for about 1 us more a k(x) (benchmarks/bench_compile.py). The
+# paper's controllers (12-50 entries) stay written out.
 _UNROLL_MAX = 64
 _NAMES = re.compile(r"\b(theta|aux|W)\[")
 _BARE = re.compile(r"\b(theta|aux|W|X|out)\b(?!\[)")
