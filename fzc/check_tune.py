@@ -15,7 +15,6 @@ from . import ir, params
 from .check import Ctx, Scope, fmt, quote_list
 from .errors import did_you_mean
 
-_OF_RANGE = re.compile(r"\bof\s+range\b")
 _PATTERN = re.compile(r"[A-Za-z0-9_*`]+(?:\.[A-Za-z0-9_*`]+)*")
 
 
@@ -196,8 +195,7 @@ def _check_line_bounds(ctx: Ctx, line: ir.TuneLine) -> bool:
     if lo.percent != hi.percent:
         ctx.error("give both bounds as percentages, or neither", (hi if hi.percent else lo).value.span)
         return False
-    text = ctx.text[sp.start:sp.end] if sp else ""
-    if not lo.percent and _OF_RANGE.search(text):
+    if not lo.percent and line.of_range:
         ctx.error("'of range' goes with percentages: [a%, b%] of range", lo.value.span)
         return False
     if lo.value.value >= hi.value.value:

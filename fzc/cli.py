@@ -89,11 +89,18 @@ def fmt(files, check_only):
     from .format import format_text
 
     changed, bad = [], 0
+    if list(files).count("-") > 1:
+        raise FzError("fzc fmt: '-' (standard input) given more than once")
     for f in expand_paths(files):
         try:
-            if f == "-":
+            if f == "-":  # to stdout; with --check nothing is written, the exit status says
                 text = _read_text("-")
-                click.echo(format_text(text, "<stdin>"), nl=False)
+                new = format_text(text, "<stdin>")
+                if not check_only:
+                    click.echo(new, nl=False)
+                elif new != text:
+                    changed.append(f)
+                    click.echo("would reformat <stdin>", err=True)
                 continue
             text = _read_text(f)
             new = format_text(text, f)

@@ -24,8 +24,8 @@ Canonical layout
   `block b(x1 = L1)`, `block m = mirror b(x1 = L2), negate y`,
   `expect a = 1 -> y ~ 0.5 +- 0.01, c is seek, y in [0, 1]`,
   `fix a.b`, `D1.*.center in range`, `dist.*.width in [2%, 60%] of range`
-  (`of range` is printed whenever a bound is a percentage; the IR does not
-  record it).
+  (`of range` is printed where it was written, and whenever a bound is a
+  percentage).
 - Numbers (`format_number`): the shortest text that reads back to the same
   float: `60`, `0.1`, `1e-7`, `1e16`, `-20`, `nan`, `inf`, `-inf`.
 - Linear sums: `c0 + c1*x1 - 0.3*x2`: a negative coefficient prints as `- |c|`;
@@ -275,7 +275,7 @@ def _tune_line(t: ir.TuneLine) -> str:
     elif t.bounds is not None:
         lo, hi = t.bounds
         s += f" in [{_bound(lo)}, {_bound(hi)}]"
-        if lo.percent or hi.percent:
+        if lo.percent or hi.percent or t.of_range:
             s += " of range"
     if t.fixed:
         return "fix " + s

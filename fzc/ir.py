@@ -418,6 +418,8 @@ class TuneLine:
     fixed: bool = False
     bounds: Union[None, str, Tuple[Bound, Bound]] = None
     span: Optional[Span] = _nospan()
+    of_range: bool = False  # `[lo, hi] of range` written (percentages need it; the
+    # checker refuses it on plain numbers, and the formatter keeps it so that it can)
 
 
 @dataclass(frozen=True, slots=True)

@@ -112,8 +112,8 @@ class _N(str):
 
 
 class _Tag:
-    def __init__(self, kind, value, span=None):
-        self.kind, self.value, self.span = kind, value, span
+    def __init__(self, kind, value, span=None, **extra):
+        self.kind, self.value, self.span, self.extra = kind, value, span, extra
 
 
 def _unescape(s: str) -> str:
@@ -464,10 +464,10 @@ class _ToIR(Transformer):
         return _Tag("bounds", "range")
 
     def bounds_pair(self, meta, c):
-        return _Tag("bounds", (c[0], c[1]))
+        return _Tag("bounds", (c[0], c[1]), of_range=len(c) > 2)
 
     def tune_line(self, meta, c):
-        fixed = False
+        fixed = of_range = False
         pats = []
         bounds = None
         for x in c:
@@ -477,7 +477,8 @@ class _ToIR(Transformer):
                 pats.append(x.value.replace("`", ""))
             elif isinstance(x, _Tag):
                 bounds = x.value
-        return ir.TuneLine(tuple(pats), fixed, bounds, _mspan(meta))
+                of_range = x.extra.get("of_range", False)
+        return ir.TuneLine(tuple(pats), fixed, bounds, _mspan(meta), of_range)
 
     def tune(self, meta, c):
         return ir.Tune(tuple(c), _mspan(meta))

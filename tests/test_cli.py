@@ -94,6 +94,20 @@ def test_fmt_check_and_rewrite(tmp_path, good):
     assert run("fmt", "--check", str(messy)).exit_code == 0
 
 
+def test_fmt_check_of_stdin_checks(good):
+    """`fzc fmt --check -` writes nothing and exits 1 when stdin is not formatted
+    (it printed the formatted text and exited 0: a CI check that always passed)."""
+    messy = GOOD.replace("  input a in [0, 10]", "  input   a in [0,10]")
+    r = run("fmt", "--check", "-", input=messy)
+    assert r.exit_code == 1 and r.stdout == "" and "would reformat <stdin>" in r.stderr
+    r = run("fmt", "--check", "-", input=good.read_text())
+    assert r.exit_code == 0 and r.output == ""
+    r = run("fmt", "-", input=messy)
+    assert r.exit_code == 0 and "  input a in [0, 10]" in r.stdout
+    r = run("fmt", "-", "-", input=messy)
+    assert r.exit_code == 1 and "given more than once" in r.output
+
+
 def test_fmt_leaves_a_broken_file_alone(tmp_path):
     p = tmp_path / "broken.fz"
     p.write_text("system s: tsk 0\n  input a in [0, \n")

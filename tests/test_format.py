@@ -280,3 +280,21 @@ def test_setting_key_that_is_a_keyword():
 
 def test_hand_written_tune_line_starting_with_star():
     parse("system s: tsk 0\n  tune\n    *.center in range\n")
+
+
+def test_of_range_written_on_plain_bounds_is_kept_so_the_error_survives():
+    """`x.g.center in [0, 10] of range` is an error ('of range' goes with
+    percentages); formatting must not drop the words and make the file valid."""
+    from fzc.check import check_or_raise
+    from fzc.errors import FzError
+    from fzc.format import format_text
+
+    text = ("system s: tsk 0\n  input x in [0, 10]\n    g = gauss(5, 2)\n"
+            "  output y in [0, 1]\n  rule 1: if x is g then y = 0.5\n"
+            "  tune\n    x.g.center in [0,10]   of range\n")
+    new = format_text(text, "t.fz")
+    assert "    x.g.center in [0, 10] of range\n" in new
+    for t in (text, new):
+        with pytest.raises(FzError, match="'of range' goes with percentages"):
+            check_or_raise(parse(t, "t.fz"), t, "t.fz")
+    assert format_text(new, "t.fz") == new
