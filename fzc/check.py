@@ -581,6 +581,9 @@ def check_declarations(ctx: Ctx, scope: Scope) -> None:
             _check_output(ctx, scope, item)
 
 
+MAX_END = 1e150  # a finite range end: (x - c)^2 of any two points in range stays finite
+
+
 def check_range(ctx: Ctx, r: Optional[ir.Range], empty_ok: bool = False) -> bool:
     """A range is two numbers (either end may be infinite, as fuzzylite's: `[0, inf]`),
     not empty (lo < hi; an output's may be one point, `empty_ok`)."""
@@ -589,6 +592,12 @@ def check_range(ctx: Ctx, r: Optional[ir.Range], empty_ok: bool = False) -> bool
     for n in (r.lo, r.hi):
         if math.isnan(n.value):
             ctx.error(f"a range's ends are numbers, not {fmt(n)}", n.span)
+            return False
+    for n in (r.lo, r.hi):
+        if math.isfinite(n.value) and abs(n.value) > MAX_END:
+            ctx.error(f"a range's finite ends lie within +-1e150, not {fmt(n)} (its "
+                      "memberships' squares would overflow a float; write inf for an end "
+                      "without bound)", n.span)
             return False
     if r.lo.value == r.hi.value and empty_ok and math.isfinite(r.lo.value):
         return True

@@ -217,7 +217,9 @@ def eval_(file, system_name, input_path):
         for c in cols:
             cell = row[c].strip()
             try:
-                if "_" in cell:  # float() reads '1_0' as 10: a CSV number has no underscores
+                # float() reads '1_0' as 10 and any script's digits ('١' as 1): a CSV
+                # number is ASCII without underscores
+                if "_" in cell or not cell.isascii():
                     raise ValueError(cell)
                 vals.append(float(cell))
             except ValueError:

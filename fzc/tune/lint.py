@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Optional, Tuple
 
@@ -584,7 +585,11 @@ def lint_system(module, system: Optional[str] = None, *, delta_th: float = DELTA
                 epsilon: float = EPSILON) -> List[Finding]:
     """The findings for one system of a loaded fzc.Module, in source order."""
     s = module.system(system)
-    return _Linter(module, s, delta_th, rho_cutoff, coverage, grid, epsilon).run()
+    # a grid of NaN or 0 degrees (a set whose degree underflows) is a finding, and
+    # numpy's RuntimeWarnings about it only noise on stderr
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _Linter(module, s, delta_th, rho_cutoff, coverage, grid, epsilon).run()
 
 
 def lint_counts(module, system: Optional[str] = None, **options) -> Dict[str, int]:
