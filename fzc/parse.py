@@ -549,6 +549,21 @@ def _expected(exp, names) -> str:
     return "; expected " + (items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1])
 
 
+def _indented_line(text: str, line: int, col: int) -> Tuple[int, int]:
+    """(line, column) of the first word of the line an indentation token at (line,
+    col) opens: that line if the token is in its leading blanks, else the next line
+    that is neither blank nor a comment alone."""
+    lines = text.splitlines()
+    if 0 < line <= len(lines) and not lines[line - 1][:col - 1].strip():
+        here = lines[line - 1]
+        return line, len(here) - len(here.lstrip()) + 1
+    for k in range(line, len(lines)):  # lines[k] is line k + 1
+        stripped = lines[k].strip()
+        if stripped and not stripped.startswith("#"):
+            return k + 1, len(lines[k]) - len(lines[k].lstrip()) + 1
+    return line, 1
+
+
 def _syntax_error(e: UnexpectedInput, smap: SourceMap, names) -> FzError:
     if isinstance(e, UnexpectedCharacters):
         ch = smap.text[e.pos_in_stream] if e.pos_in_stream < len(smap.text) else ""
@@ -560,6 +575,8 @@ def _syntax_error(e: UnexpectedInput, smap: SourceMap, names) -> FzError:
         if tok.type == "$END" or not line:
             lines = smap.text.splitlines() or [""]
             line, col = len(lines), len(lines[-1]) + 1
+        elif tok.type == "_INDENT":  # the layout emits it at the line end before it
+            line, col = _indented_line(smap.text, line, col)
         what = _describe_token(tok)
         msg = f"unexpected {what}" + _expected(e.expected, names)
         width = max(1, len(tok.value)) if tok.type not in ("_NL", "$END", "_INDENT", "_DEDENT") else 1

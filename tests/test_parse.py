@@ -121,3 +121,18 @@ def test_syntax_errors_point_at_the_place(text, where):
     with pytest.raises(FzError) as e:
         parse(text, "f.fz")
     assert str(e.value).startswith(f"f.fz:{where}"), str(e.value)
+
+
+@pytest.mark.parametrize("text, where", [
+    # an over-indented set, after a comment and a blank line: at the set, not at the
+    # end of the line before
+    ("system s: tsk 0\n  input x in [0, 10]\n    lo = ramp(10, 0)  # c\n\n      hi = ramp(0, 10)\n"
+     "  output y in [0, 1]\n  rule 1: if x is lo then y = 0\n", (5, 7)),
+    ("system s: tsk 0\n  input x in [0, 10]\n    lo = ramp(10, 0)\n  output y in [0, 1]\n"
+     "  rule 1: if x is lo then y = 0\n    rule 2: if x is lo then y = 1\n", (6, 5)),
+])
+def test_unexpected_indentation_points_at_the_indented_line(text, where):
+    with pytest.raises(FzError) as e:
+        parse(text, "t.fz")
+    d = e.value.diagnostics[0]
+    assert d.message.startswith("unexpected indentation") and (d.line, d.col) == where, d.render()
