@@ -52,14 +52,51 @@ class Env:
 def check_lets(ctx: Ctx, scope: Scope) -> None:
     """Named conditions are conditions over earlier conditions; derived inputs arithmetic over
     inputs and earlier derived inputs."""
+    nest: Dict[str, int] = {}
     for pos, item in enumerate(scope.system.body):
+        if isinstance(item, ir.Rule) and item.condition is not None:
+            depth = _nesting(item.condition, nest)
+            if depth > MAX_NEST and all(v <= MAX_NEST for v in nest.values()):
+                ctx.error(f"this rule's condition nests {depth} conditions deep with the "
+                          f"named conditions it reads written out (at most {MAX_NEST})",
+                          item.label_span or item.span,
+                          hint="read fewer named conditions within each other")
         if not isinstance(item, ir.Let):
             continue
         env = Env(scope, let_pos=pos)
         if item.name in scope.conditions:
             check_condition(ctx, env, item.expr)
+            nest[item.name] = depth = _nesting(item.expr, nest)
+            if depth == MAX_NEST + 1:  # said once, at the first let past the limit
+                ctx.error(f"'{item.name}' nests {depth} conditions deep with the named "
+                          f"conditions it reads written out (at most {MAX_NEST}: the "
+                          "compiler writes a named condition out where it is read)",
+                          item.name_span or item.span,
+                          hint="read fewer named conditions within each other")
         else:
             check_arith(ctx, env, item.expr)
+
+
+MAX_NEST = 200  # conditions within conditions, named ones written out: code generation
+# recurses three frames a level and lint four, within Python's 1000 (230 still run)
+
+
+def _nesting(e, nest: Dict[str, int]) -> int:
+    """How deep condition e nests with each named condition it reads (`nest`: theirs)
+    written out. Iterative: a condition written 20000 deep is measured, not a crash."""
+    best, stack = 0, [(e, 1)]
+    while stack:
+        node, d = stack.pop()
+        node = ir.strip_parens(node)
+        if isinstance(node, ir.Var) and node.name in nest:
+            best = max(best, d - 1 + nest[node.name])
+        elif isinstance(node, (ir.And, ir.Or)):
+            stack.extend((x, d + 1) for x in node.operands)
+        elif isinstance(node, ir.Not):
+            stack.append((node.operand, d + 1))
+        else:
+            best = max(best, d)
+    return best
 
 
 def _later(ctx: Ctx, env: Env, name: str, what: str, e) -> bool:

@@ -549,6 +549,21 @@ def _expected(exp, names) -> str:
     return "; expected " + (items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1])
 
 
+_DEPTH_TOKENS = re.compile(r"[-+*/(]|\b(?:and|or|not)\b")
+
+
+def _deepest_line(text: str) -> Tuple[int, int]:
+    """(line, column) of the line with the most operators and brackets: where a parse
+    that ran out of recursion most likely did (the transformer cannot say)."""
+    best, where = -1, (1, 1)
+    for k, ln in enumerate(text.splitlines(), 1):
+        code = ln.split("#", 1)[0]
+        n = len(_DEPTH_TOKENS.findall(code))
+        if n > best:
+            best, where = n, (k, len(ln) - len(ln.lstrip()) + 1)
+    return where
+
+
 def _indented_line(text: str, line: int, col: int) -> Tuple[int, int]:
     """(line, column) of the first word of the line an indentation token at (line,
     col) opens: that line if the token is in its leading blanks, else the next line
@@ -636,7 +651,11 @@ def parse_with_comments(text: str, path: str = "<string>") -> Tuple[ir.File, Lis
             raise e.orig_exc
         raise
     except RecursionError:
-        raise smap.error("this file nests too deeply to parse", line=1, col=1)
+        line, col = _deepest_line(text)
+        raise smap.error("this expression is too deep to parse: it nests (brackets, `not`, "
+                         "signs) or chains (`+`, `and`, ...) thousands of times", line=line,
+                         col=col, hint="split it into named conditions or derived inputs "
+                                       "(`let`)")
     out = []
     for t in found:
         before = text[text.rfind("\n", 0, t.start_pos) + 1: t.start_pos]

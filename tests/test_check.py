@@ -216,3 +216,39 @@ def test_inputs_read_by_a_linear_output_term_are_used():
     assert warnings == []
     _, warnings = load_checked(text.replace("then y is l", "then y = 1"), "f.fz")
     assert any("input 'b' is never used" in w.message for w in warnings)
+
+
+def _let_chain(n, rule_extra=""):
+    lines = ["system s: tsk 0", "  input x in [0, 10]", "    lo = ramp(10, 0)",
+             "  output y in [0, 1]", "  let c0 = x is lo"]
+    lines += [f"  let c{i} = c{i - 1} and x is lo" for i in range(1, n)]
+    lines += [f"  rule 1: if c{n - 1}{rule_extra} then y = 1",
+              "  expect x = 1 -> y ~ 1 +- 0.01"]
+    return "\n".join(lines) + "\n"
+
+
+def test_named_conditions_nested_too_deep_are_an_error_at_the_let(tmp_path):
+    """Each named condition is written out where it is read, so a chain of them nests
+    as deep as it is long: past MAX_NEST (200) the compiler and lint would run out of
+    recursion with no line; the checker says where instead. At the limit it all runs."""
+    from fzc.check_rules import MAX_NEST
+
+    text = _let_chain(MAX_NEST + 50)
+    with pytest.raises(FzError) as e:
+        check_or_raise(parse(text, "t.fz"), text, "t.fz")
+    d = e.value.diagnostics[0]
+    assert (d.line, d.col) == (5 + MAX_NEST, 7) and f"'c{MAX_NEST}' nests {MAX_NEST + 1}" \
+        in d.message and len(e.value.diagnostics) == 1, e.value.render()
+    text = _let_chain(MAX_NEST, " and x is lo")  # the lets at the limit, the rule past it
+    with pytest.raises(FzError) as e:
+        check_or_raise(parse(text, "t.fz"), text, "t.fz")
+    assert "this rule's condition nests 201" in e.value.render()
+    p = tmp_path / "ok.fz"
+    p.write_text(_let_chain(MAX_NEST - 1, " and x is lo"))  # 200 deep: compiles and runs
+    from click.testing import CliRunner
+
+    from fzc.cli import main
+    for cmd in (["test", str(p)], ["lint", str(p)]):
+        r = CliRunner().invoke(main, cmd)
+        assert r.exit_code in (0, 1) and "nests too deeply" not in r.output, (cmd, r.output)
+    assert "1 passed" in CliRunner().invoke(main, ["test", str(p)]).output

@@ -136,3 +136,16 @@ def test_unexpected_indentation_points_at_the_indented_line(text, where):
         parse(text, "t.fz")
     d = e.value.diagnostics[0]
     assert d.message.startswith("unexpected indentation") and (d.line, d.col) == where, d.render()
+
+
+@pytest.mark.parametrize("expr, line", [
+    ("let d = " + " + ".join(["x"] * 20000), 5),  # flat, but a left-deep tree
+    ("rule 1: if " + "not " * 3000 + "x is lo then y = 1", 5),
+])
+def test_an_expression_too_deep_to_parse_is_reported_at_its_line(expr, line):
+    text = ("system s: tsk 0\n  input x in [0, 10]\n    lo = ramp(10, 0)\n"
+            f"  output y in [0, 1]\n  {expr}\n  rule 9: if x is lo then y = 0\n")
+    with pytest.raises(FzError) as e:
+        parse(text, "t.fz")
+    d = e.value.diagnostics[0]
+    assert d.message.startswith("this expression is too deep to parse") and d.line == line
