@@ -319,6 +319,8 @@ def compile_(files, system_name, output, emit_source, dtype):
             m = load(f)
             _echo_diags(m.warnings)
             systems = [m.system(system_name)] if system_name else list(m.systems)
+            if not systems:
+                click.echo(f"{f}: no system to compile")
             for s in systems:
                 m.compile(s.name, dtype=dtype).warm()
                 click.echo(f"{f}: {summarize(m, s)}")

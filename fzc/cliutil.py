@@ -276,7 +276,7 @@ def read_text(path: str) -> str:
     try:
         data = Path(path).read_bytes()
     except IsADirectoryError:
-        raise FzError(Diagnostic("is a directory, not a .fz file", path))
+        raise FzError(Diagnostic("is a directory, not a file", path))
     except OSError as e:
         raise FzError(Diagnostic(f"cannot read: {e.strerror or e}", path))
     return decode(data, path)

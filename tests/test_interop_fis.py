@@ -211,3 +211,15 @@ def test_fis_outputs_match_fuzzylite_semantics():
     x = np.array([[5.0, 5.0], [2.0, 8.0]])
     y = k.batch(x)
     assert np.all(np.isfinite(y)) and 14 < y[0, 0] < 16
+
+
+def test_a_sugeno_fis_with_a_mamdani_defuzzifier_is_an_error_at_it():
+    """It said 'concludes a Mamdani output but has implication: none' at a line that
+    reads ImpMethod='prod'."""
+    text = SUGENO.replace("DefuzzMethod='wtsum'", "DefuzzMethod='centroid'")
+    with pytest.raises(FzError) as e:
+        imp(text, "bad.fis")
+    d = e.value.diagnostics[0]
+    line = text[:text.index("DefuzzMethod")].count("\n") + 1
+    assert len(e.value.diagnostics) == 1 and (d.line, d.col) == (line, 14)
+    assert "a sugeno FIS defuzzifies by 'wtaver' or 'wtsum', not 'centroid'" in d.message

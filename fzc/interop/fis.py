@@ -207,6 +207,11 @@ class _Reader:
                               self.system_pos))
         agg = self.method("AggMethod", SNORM)
         defuzz = self.method("DefuzzMethod", DEFUZZ)
+        if self.kind == "sugeno" and defuzz not in (None, "WeightedAverage", "WeightedSum"):
+            _, vpos = self.methods["DefuzzMethod"]
+            raise self.fail(f"a sugeno FIS defuzzifies by 'wtaver' or 'wtsum', not "
+                            f"'{self.methods['DefuzzMethod'][0]}' (a Mamdani method: "
+                            f"Type='mamdani' with Mamdani output sets)", vpos)
         for o in eng.outputs:
             o.defuzzifier = defuzz or o.defuzzifier
             where = self.methods.get("DefuzzMethod", self.methods.get("AggMethod"))
