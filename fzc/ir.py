@@ -418,8 +418,9 @@ class TuneLine:
     fixed: bool = False
     bounds: Union[None, str, Tuple[Bound, Bound]] = None
     span: Optional[Span] = _nospan()
-    of_range: bool = False  # `[lo, hi] of range` written (percentages need it; the
-    # checker refuses it on plain numbers, and the formatter keeps it so that it can)
+    of_range: bool = False  # `of range` written after bounds that are no percentages
+    # (an error the checker reports; kept so that formatting keeps it). Percentages
+    # always print it, so for them it stays False.
 
 
 @dataclass(frozen=True, slots=True)

@@ -464,7 +464,10 @@ class _ToIR(Transformer):
         return _Tag("bounds", "range")
 
     def bounds_pair(self, meta, c):
-        return _Tag("bounds", (c[0], c[1]), of_range=len(c) > 2)
+        # of_range records `of range` only where it is not implied: on percentages the
+        # formatter always writes it, so the IR is the same whether or not it was
+        return _Tag("bounds", (c[0], c[1]),
+                    of_range=len(c) > 2 and not (c[0].percent or c[1].percent))
 
     def tune_line(self, meta, c):
         fixed = of_range = False

@@ -176,7 +176,7 @@ def test_world_keys_and_defaults():
 
 
 @pytest.mark.parametrize("extra, message", [
-    ('approach = "ring"\n', 'w.toml:4: error: [scenario] approach: expected "point" | "lanes", got \'ring\''),
+    ('approach = "ring"\n', 'w.toml:4: error: [scenario] approach: expected "point" | "lanes", got "ring"'),
     ("lane_ring = 20\n", "w.toml:4: error: [scenario] lane_ring: 'lane_ring' goes with "
                          "approach = \"lanes\""),
     ('approach = "lanes"\nlane_ring = 5\n',

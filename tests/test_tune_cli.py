@@ -377,7 +377,8 @@ def test_out_into_a_new_folder_makes_it(tmp_path):
     blocked = tmp_path / "file"
     blocked.write_text("x")
     code, text = run(args("coordinate", blocked / "flc2.fz", "--quiet", pop=4, iters=1))
-    assert code != 0 and "cannot make the folder" in text and "Traceback" not in text
+    assert code != 0 and f"--out: {blocked} is a file, not a folder" in text
+    assert "Traceback" not in text
 
 
 def test_a_world_warning_is_printed_unless_quiet(tmp_path):
