@@ -61,7 +61,8 @@ def _write(path: str, text: str) -> None:
                    "standard output, the summary then to standard error)")
 @click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
               help="draw the map and the trajectories (PNG)")
-@click.option("--seed", type=click.IntRange(min=0), default=None, help="replace [world] seed (clutter, noise)")
+@click.option("--seed", type=click.IntRange(min=0), default=None,
+              help="replace [world] seed (clutter, noise)")
 @click.option("--stack", type=click.Choice(STACKS), default=DEFAULT_STACK, show_default=True,
               help="fzc: lanes with the team waiting 9 m out, --escape-after 200, "
                    "--slow-within 8, --seek-clear 8, --seek-ahead 25, --guard 0.5, "

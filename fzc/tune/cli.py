@@ -147,7 +147,8 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
               help="population size")
 @click.option("--iters", type=click.IntRange(min=1), default=None,
               help="iterations (default: 200 for avoid and select, 100 for coordinate)")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="the run's random seed")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="the run's random seed")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="the chosen solution (default: RULES.tuned.fz beside RULES.fz)")
 @click.option("--front", "front_dir", type=click.Path(file_okay=False), default=None,
