@@ -240,7 +240,7 @@ def test_the_entry_point_turns_an_early_ctrl_c_into_a_line(monkeypatch, capsys):
     def interrupted(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(fzc.cli, "main", interrupted)
+    monkeypatch.setattr(fzc.cli.main, "main", interrupted)
     with pytest.raises(SystemExit) as e:
         entry(["check", "x.fz"])
     assert e.value.code == 130
@@ -271,3 +271,32 @@ def test_an_atomic_write_sweeps_the_temporary_files_a_kill_left(tmp_path):
     write_atomic(target, "{}")
     assert target.read_text() == "{}" and not old.exists()
     assert fresh.exists() and other.exists()
+
+
+def test_ctrl_c_while_click_loads_a_command_is_an_interrupt_not_aborted(monkeypatch, capsys):
+    """click turns Ctrl-C into Abort ('Aborted!', exit 1); the entry point says
+    `fzc: interrupted` and exits 130, as for an interrupt anywhere else."""
+    import fzc.cli
+    from fzc.entry import main as entry
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(type(fzc.cli.main), "get_command", interrupted)
+    with pytest.raises(SystemExit) as e:
+        entry(["sim", "w.toml"])
+    assert e.value.code == 130 and "fzc: interrupted" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, code, out", [
+    (["--version"], 0, "fzc, version"),
+    (["check", "--nope"], 2, "No such option"),
+    (["nosuchcommand"], 2, "No such command"),
+])
+def test_the_entry_point_keeps_clicks_exit_codes(argv, code, out, capsys):
+    from fzc.entry import main as entry
+
+    with pytest.raises(SystemExit) as e:
+        entry(argv)
+    got = capsys.readouterr()
+    assert e.value.code == code and out in got.out + got.err
