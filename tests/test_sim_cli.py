@@ -515,3 +515,30 @@ def test_dash_reads_the_world_from_stdin_and_writes_json_to_stdout(small):
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)  # nothing but the JSON on stdout: the summary went to stderr
     assert len(d["robots"]) == 1 and "arrived:" in r.stderr
+
+
+def test_a_controller_file_may_hold_other_systems_and_a_numeric_selector_is_refused(small,
+                                                                                    tmp_path):
+    """With a second system in flc1_avoid.fz, the one that fits is the avoidance
+    controller, its output unit read from it (not from a file-wide `system()` that
+    would refuse two systems); a TSK selector with a numeric `behaviour` is an error
+    at its output, not an internal error."""
+    rd = _rules_copy(tmp_path)
+    avoid = (rd / "flc1_avoid.fz").read_text()
+    (rd / "flc1_avoid.fz").write_text(avoid + "\nsystem extra: tsk 0\n  input q in [0, 1]\n"
+                                      "    a = ramp(0, 1)\n  output z in [0, 1]\n"
+                                      "  rule 1: if q is a then z = 1\n")
+    r = CliRunner().invoke(sim, [str(small), "--rules", str(rd), "--robots", "1"])
+    assert r.exit_code == 0 and "arrived:" in r.output, r.output
+    (rd / "flc1_avoid.fz").write_text(avoid)
+    names = ["theta_tgt"] + [f"L{k}" for k in range(1, 8)] + ["d_tgt"]
+    (rd / "flc1_select.fz").write_text(
+        "system select: tsk 0\n"
+        + "".join(f"  input {n} in [-10, 1000]\n    wide = ramp(-10, 1000)\n" for n in names)
+        + "  output behaviour in [0, 1]\n  rule 1: if d_tgt is wide then behaviour = 1\n")
+    r = CliRunner().invoke(sim, [str(small), "--rules", str(rd)])
+    line = 2 + 2 * len(names)
+    assert r.exit_code == 1 and "internal error" not in r.output, r.output
+    assert (f"{rd / 'flc1_select.fz'}:{line}:3: error: output behaviour: the simulator's "
+            "selector gives the classes avoid | seek, in this order; this one gives a number "
+            "in [0, 1]") in r.output, r.output

@@ -71,8 +71,6 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
     for w in needed:
         if not (Path(worlds) / w).is_file():
             raise FzError(f"{worlds}: no {w} here (--worlds names the worlds folder)")
-    if workers is not None and workers < 1:
-        raise FzError(f"--workers must be at least 1, got {workers}")
     _check_inputs(source, worlds, FILES, needed)
     layout = Layout.default(quick, out, source, worlds)
     budget = QUICK if quick else FULL

@@ -222,8 +222,9 @@ class Controllers:
 
         d = Path(rules_dir)
         mods = [load(d / f) for f in FILES]
-        ks = [m.compile(role_system(m, role).name) for m, role in zip(mods, ROLES)]
-        out = mods[0].system().outputs[0]
+        systems = [role_system(m, role) for m, role in zip(mods, ROLES)]
+        ks = [m.compile(s.name) for m, s in zip(mods, systems)]
+        out = systems[0].outputs[0]  # the avoidance system's, of a file that may hold more
         unit = out.unit or "deg"
         if unit not in ("deg", "rad"):
             raise FzError(_unit_diag(mods[0], out, f"the avoidance controller's output unit "
@@ -288,7 +289,7 @@ def role_system(mod, role: str, name: Optional[str] = None):
         out = s.outputs[0]
         if tuple(out.classes) != SELECT_CLASSES:
             got = (" | ".join(out.classes) if out.classes else
-                   "a number" + (f" in [{out.range.lo:g}, {out.range.hi:g}]"
+                   "a number" + (f" in [{out.range.lo.value:g}, {out.range.hi.value:g}]"
                                  if out.range is not None else ""))
             raise mod._smap.error(
                 f"output {out.name}: the simulator's selector gives the classes "

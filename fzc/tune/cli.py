@@ -208,8 +208,6 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
         raise FzError("--seek-ahead needs a seek_clear to cap: --seek-clear M")
     if workers is not None and scheduler is not None:
         raise FzError("give --workers or --scheduler, not both")
-    if workers is not None and workers < 1:
-        raise FzError(f"--workers must be at least 1, got {workers}")
     if scheduler is not None:
         from .dist import check_address
 

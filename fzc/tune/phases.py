@@ -501,9 +501,8 @@ class Problem:
             if res.steps[0] > 0:
                 continue
             lines = TomlLines(src.text)
-            d_miss = w.scenario.d_miss
+            d_miss, (tx, ty) = w.scenario.d_miss, w.target_at(0)
             for i, (x, y, _) in enumerate(w.scenario.starts):
-                tx, ty = w.target_at(0)
                 if math.hypot(x - tx, y - ty) <= d_miss:
                     why, other = (f"is within d_miss ({d_miss:g} m) of the target: it has "
                                   "arrived before it moves"), "the target"
