@@ -340,3 +340,47 @@ def test_toml_lines_inline_and_dotted():
     # brackets, braces and escaped quotes inside strings do not end a table
     L = TomlLines('r = [{k = "a]\\"}", m = \'}]\'},\n  {k = 2}]\n')
     assert L.key("r", 0, "m") == 1 and L.key("r", 1, "k") == 2
+
+
+_MULTILINE = "\n".join([
+    '[world]',
+    'name = """a',
+    '[scenario]',
+    'target = 1',
+    'x = [',
+    '"""',
+    'size = [1, 2]',
+    '[scenario]',
+    r'note = """\""" [',
+    r']] \\"""',
+    'target = [5, 6]',
+    "lit = '''",
+    '[world]',
+    "''' # c",
+    'starts = [["""q',
+    ']""", 1], [2,',
+    ' 3]]',
+    '',
+])
+
+
+def test_toml_lines_skip_multiline_strings():
+    # a multi-line string's lines are text: no header, key or bracket in them counts
+    from fzc.sim._toml import tomllib
+    data = tomllib.loads(_MULTILINE)  # the text is valid TOML
+    assert data["scenario"]["target"] == [5, 6] and "[world]" in data["scenario"]["lit"]
+    L = TomlLines(_MULTILINE)
+    assert L.table("world") == 1 and L.key("world", 0, "size") == 7
+    assert L.table("scenario") == 8 and L.key("scenario", 0, "target") == 11
+    assert L.key("scenario", 0, "starts") == 15
+    assert L.element("scenario", 0, "starts", (1,)) == 16
+    assert L.element("scenario", 0, "starts", (1, 1)) == 17
+
+
+def test_world_errors_point_past_multiline_strings(tmp_path):
+    p = tmp_path / "w.toml"
+    p.write_text('[world]\nname = """x\n[scenario]\ntarget = [1, 1]\n"""\nsize = [100, 100]\n'
+                 "[scenario]\ntarget = [50, 500]\nstarts = [[10, 10, 0]]\n")
+    with pytest.raises(FzError) as e:
+        load_world(p)
+    assert f"{p}:8: error: [scenario] target" in e.value.render()

@@ -5,9 +5,9 @@ table, a key or an element of an array value was written, so errors can say
 `path:line: error: ...`. The scanner knows headers (`[a.b]`, `[[a]]`), keys
 (`key = ...`, bare, quoted or dotted), inline tables (`t = {k = v}`, and arrays
 of them, `t = [{...}, {...}]`, whose entries count as [[t]] entries) and the
-nesting of arrays; it skips strings and comments. It answers 0 ("unknown")
-rather than guessing when the text does something it does not follow
-(multi-line strings).
+nesting of arrays; it skips strings (multi-line ones too, whose lines are
+never read as headers or keys) and comments. It answers 0 ("unknown") rather
+than guessing when the text does something it does not follow.
 """
 
 from __future__ import annotations
@@ -53,8 +53,11 @@ class TomlLines:
     def _scan(self) -> None:
         table, occ = "", 0
         depth = 0  # bracket depth carried over lines (a multi-line array)
+        quote = ""  # the delimiter of a multi-line string still open
         for i, ln in enumerate(self._lines, start=1):
-            if depth == 0:
+            opened_in_string = bool(quote)
+            d, quote = _line_delta(ln, quote)
+            if depth == 0 and not opened_in_string:
                 m = _HEADER.match(ln)
                 if m and m.group(1) == m.group(3)[::-1].replace("]", "["):
                     name = ".".join(_parts(m.group(2)))
@@ -67,7 +70,7 @@ class TomlLines:
                     self._tables.setdefault((table, occ), i)
                     continue
                 self._key_at(table, occ, self._starts[i - 1])
-            depth = max(0, depth + self._bracket_delta(ln))
+            depth = max(0, depth + d)
 
     def _line_of(self, pos: int) -> int:
         return self.text.count("\n", 0, pos) + 1
@@ -151,23 +154,6 @@ class TomlLines:
             pos += 1
         return pos
 
-    @staticmethod
-    def _bracket_delta(ln: str) -> int:
-        d, q = 0, None
-        for ch in ln:
-            if q:
-                if ch == q:
-                    q = None
-            elif ch in "\"'":
-                q = ch
-            elif ch == "#":
-                break
-            elif ch == "[":
-                d += 1
-            elif ch == "]":
-                d -= 1
-        return d
-
     # ------------------------------------------------------------ queries
     def line_text(self, line: int) -> Optional[str]:
         return self._lines[line - 1] if 1 <= line <= len(self._lines) else None
@@ -229,8 +215,8 @@ class TomlLines:
                 if depth < want_depth:
                     return 0  # the array (or the element followed) ended first
             elif ch in "\"'":
-                end = text.find(ch, pos + 1)
-                pos = n if end < 0 else end
+                pos = _string_end(text, pos)
+                continue
             elif depth == 0:
                 return 0  # the value is not an array
             pos += 1
@@ -238,16 +224,68 @@ class TomlLines:
 
 
 def _string_end(text: str, pos: int) -> int:
-    """The offset just after the string whose opening quote is at pos: a basic
-    string's backslash escapes are stepped over, a literal string has none."""
+    """The offset just after the string whose opening quote is at pos (a
+    multi-line one if the quote is tripled): a basic string's backslash escapes
+    are stepped over, a literal string has none."""
     q, n = text[pos], len(text)
-    pos += 1
+    delim = q * 3 if text.startswith(q * 3, pos) else q
+    pos += len(delim)
     while pos < n:
         ch = text[pos]
         if ch == "\\" and q == '"':
             pos += 2
             continue
-        if ch == q:
-            return pos + 1
+        if text.startswith(delim, pos):
+            end = pos + len(delim)
+            while end < n and text[end] == q and end - pos < len(delim) + 2:
+                end += 1  # up to two quotes of the content may touch the delimiter
+            return end
+        if len(delim) == 1 and ch == "\n":
+            return pos  # an unterminated one-line string ends with its line
         pos += 1
     return n
+
+
+def _line_delta(ln: str, quote: str) -> Tuple[int, str]:
+    """The change in bracket depth over one line, and the multi-line string
+    delimiter still open at its end ("" if none); `quote` is the one open at its
+    start. Strings and comments are stepped over."""
+    d, i, n = 0, 0, len(ln)
+    while i < n:
+        if quote:
+            end = ln.find(quote, i)
+            while end > 0 and quote == '"""' and _escaped(ln, end):
+                end = ln.find(quote, end + 1)
+            if end < 0:
+                return d, quote
+            i = end + 3
+            while i < n and ln[i] == quote[0]:
+                i += 1
+            quote = ""
+            continue
+        ch = ln[i]
+        if ch in "\"'":
+            if ln.startswith(ch * 3, i):
+                quote, i = ch * 3, i + 3
+                continue
+            j = i + 1
+            while j < n and ln[j] != ch:
+                j += 2 if ch == '"' and ln[j] == "\\" else 1
+            i = j + 1
+            continue
+        if ch == "#":
+            break
+        if ch == "[":
+            d += 1
+        elif ch == "]":
+            d -= 1
+        i += 1
+    return d, quote
+
+
+def _escaped(ln: str, pos: int) -> bool:
+    """Whether the character at pos follows an odd number of backslashes."""
+    k = pos
+    while k > 0 and ln[k - 1] == "\\":
+        k -= 1
+    return (pos - k) % 2 == 1
