@@ -90,6 +90,15 @@ def format_name(name: str) -> str:
     return f"`{name}`"
 
 
+_NUMBER_LABEL = re.compile(r"(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
+
+
+def _format_label(label: str) -> str:
+    """A rule label as written: a number bare (only a whole one is valid, but
+    fmt keeps what it read), a name as format_name writes it."""
+    return label if _NUMBER_LABEL.fullmatch(label) else format_name(label)
+
+
 def format_string(s: str) -> str:
     """A "text" literal that the parser unescapes back to `s`."""
     body = s.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n").replace("\t", "\\t")
@@ -225,7 +234,7 @@ def _term(t: ir.Term) -> str:
 
 
 def _rule(r: ir.Rule) -> str:
-    head = "rule" + (f" {r.label}" if r.label is not None else "")
+    head = "rule" + (f" {_format_label(r.label)}" if r.label is not None else "")
     s = f"{head}: if {format_expr(r.condition)} then "
     s += ", ".join(format_consequent(c) for c in r.consequents)
     return s + (f" with {format_number(r.weight)}" if r.weight is not None else "")

@@ -307,7 +307,9 @@ class _ToIR(Transformer):
 
     # ------------------------------------------------------------ rules
     def label(self, meta, c):
-        return _Tag("label", c[0].value, _span(c[0]))
+        tok = c[0]
+        text = tok.value[1:-1] if tok.type == "QUOTED_NAME" else tok.value
+        return _Tag("label", text, _span(tok))
 
     def weight(self, meta, c):
         return _Tag("weight", c[0], c[0].span)

@@ -10,8 +10,9 @@ so `parse(format_file(f)) == f` must hold for every example. To that end:
 - `Lit` values are never negative (`-3` reads back as `Neg(Lit(3))`);
 - `And`/`Or` have at least two operands (the parser never makes fewer);
 - names include keywords and odd characters, which the formatter backquotes;
-  positions that take only a plain NAME (setting keys and words, labels, term
-  kinds, functions) get plain non-keyword identifiers.
+  positions that take only a plain NAME (setting keys and words, term kinds,
+  functions) get plain non-keyword identifiers; rule labels are identifiers,
+  keywords among them (backquoted), or whole numbers.
 
 Workarounds for what the grammar cannot read yet (tests/test_format.py, the
 xfail tests): no quoted setting values, and the unit `in` comes only after a
@@ -191,7 +192,7 @@ def linear_sums(draw):
 
 assigns = st.builds(ir.Assign, names, linear_sums())
 is_terms = st.builds(ir.IsTerm, names, names, _tuple(st.sampled_from(_HEDGES), 0, 2))
-labels = st.one_of(st.none(), words, st.integers(0, 99).map(str))
+labels = st.one_of(st.none(), words, st.sampled_from(sorted(KEYWORDS)), st.integers(0, 99).map(str))
 
 
 def rules(kind="tsk"):

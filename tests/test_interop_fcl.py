@@ -165,6 +165,15 @@ def test_export_to_fcl_and_back_keeps_system_labels_and_outputs():
     labelled = fz.replace("rule: if service is good", "rule good: if service is good")
     back = imp(interop.export_text(labelled, "fcl").text).text
     assert "rule good: if service is good" in back
+    # a keyword label travels backquoted; one .fz cannot hold (not a whole number) is left out
+    keyword = fz.replace("rule: if service is good", "rule `if`: if service is good")
+    back = imp(interop.export_text(keyword, "fcl").text)
+    assert "rule `if`: if service is good" in back.text and not back.warnings
+    fractional = interop.export_text(labelled, "fcl").text.replace("RULE good :", "RULE 2.5 :")
+    back = imp(fractional)
+    assert "rule 2.5" not in back.text
+    assert any("labels are left out" in w.message for w in back.warnings)
+    assert fzc.load_text(back.text).systems  # and it is a valid file
 
 
 def test_not_of_a_condition_is_kept_in_fcl_and_pushed_inward_for_fll():

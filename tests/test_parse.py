@@ -6,6 +6,7 @@ import pytest
 
 from fzc import ir
 from fzc.errors import FzError
+from fzc.format import format_file
 from fzc.parse import parse, parse_with_comments
 
 from conftest import GOLDEN, RULES, UPDATE
@@ -75,6 +76,16 @@ def test_keywords_are_names_where_a_name_is_expected():
 def test_backquoted_names():
     s = parse("system s: tsk 0\n  input `if` in [0, 1]\n    `then` = gauss(0, 1)\n").systems[0]
     assert s.input_names == ("if",) and s.input_decls[0].terms[0].name == "then"
+
+
+def test_backquoted_rule_labels():
+    text = ("system s: classify\n  input x in [0, 1]\n    lo = ramp(1, 0)\n  output y: a | b\n"
+            "  rule `if`: if x is lo then y is a\n  rule `7`: if x is lo then y is b\n")
+    rules = [i for i in parse(text).systems[0].body if isinstance(i, ir.Rule)]
+    assert [r.label for r in rules] == ["if", "7"]
+    assert text[rules[0].label_span.start:rules[0].label_span.end] == "`if`"
+    assert format_file(parse(text)).count("rule `if`:") == 1
+    assert "rule 7:" in format_file(parse(text))
 
 
 def test_numbers_keep_raw_text_and_spans():
