@@ -257,6 +257,23 @@ TRI = "[[obstacle]]\ntype = \"polygon\"\npoints = [[100, 100], [140, 100], [120,
 SC = "[scenario]\ntarget = [180, 180]\nstarts = [[20, 20, 0]]\n"
 
 
+def test_integers_beyond_64_bits_are_errors_at_their_line():
+    # tomllib reads integers of any size; float() of one past 1e308 overflowed
+    huge = "1" + "0" * 400
+    cases = [(SC.replace("[180, 180]", f"[50, {huge}]"), "w.toml:2: error: [scenario] target: "),
+             (SC.replace("[[20, 20, 0]]", f"[[20, 20, {huge}]]"), "w.toml:3: error: [scenario] "
+              "starts: "),
+             (BOX + f"seed = {2 ** 63}\n" + SC, "w.toml:3: error: [world] seed: "
+              "9223372036854775808 "),
+             (BOX + f"max_steps = {huge}\n" + SC, "w.toml:3: error: [world] max_steps: ")]
+    for text, want in cases:
+        got = error_of(text)
+        assert got.startswith(want) and "is beyond a 64-bit integer" in got, got
+    assert "w.toml:2: error: TOML: an integer of more than 4300 digits" in error_of(
+        SC.replace("[180, 180]", "[50, " + "9" * 5000 + "]"))
+    parse_world(BOX + f"seed = {2 ** 63 - 1}\n" + SC, "w.toml")  # the largest is a seed
+
+
 @pytest.mark.parametrize("text, want", [
     (BOX.replace("200, 200", "1e308, 1e308") + SC,
      "w.toml:2: error: [world] size: must be within +-1e6 (the bound on every number"),

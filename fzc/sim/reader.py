@@ -123,8 +123,11 @@ class Table:
         if integer:
             if not isinstance(v, int) or isinstance(v, bool):
                 raise self.fail(key, f"expected {what}, got {_show(v)}", path)
-        elif not _is_num(v) or not math.isfinite(v):
+        elif not _is_num(v) or (isinstance(v, float) and not math.isfinite(v)):
             raise self.fail(key, f"expected {what}, got {_show(v)}", path)
+        if isinstance(v, int) and not -2 ** 63 <= v < 2 ** 63:  # tomllib reads any size
+            raise self.fail(key, f"{_show(v)} is beyond a 64-bit integer, the most TOML "
+                                 f"allows", path)
         u = f" {unit}" if unit else ""
         if lo is not None and (v <= lo if lo_open else v < lo):
             raise self.fail(key, f"must be {'>' if lo_open else '>='} {lo}{u}, got {_show(v)}", path)

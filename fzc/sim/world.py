@@ -10,6 +10,8 @@ table at fault where it can be found), never a traceback.
 
 from __future__ import annotations
 
+import re
+
 import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
@@ -169,6 +171,12 @@ def parse_world(text: str, path: str = "<string>", seed: Optional[int] = None) -
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise _syntax_error(e, path, src, text)
+    except ValueError as e:  # int() refused a literal of more than 4300 digits
+        m = re.search(r"[0-9_]{4300,}", text)
+        line = text.count("\n", 0, m.start()) + 1 if m else 0
+        raise FzError(Diagnostic("TOML: an integer of more than 4300 digits (TOML's "
+                                 "integers are 64-bit)", path, line,
+                                 source_line=src.lines.line_text(line) if line else None)) from e
     except RecursionError:
         line = _deep_line(text)
         raise FzError(Diagnostic("TOML: arrays or tables nest too deeply", path, line,
