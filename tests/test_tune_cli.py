@@ -218,6 +218,12 @@ def _bad_cases(tmp_path):
           str(tmp_path / "notune.fz" / "o.fz")], 1, "notune.fz is a file, not a folder"),
         (["tune", str(notune_front), "--phase", "coordinate", "--world", w3, *base,
           "--front", str(tmp_path / "front")], 1, "--front would replace or remove the input"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, "--rules", str(RULES), "--out",
+          str(tmp_path / "fr" / "solution-000.fz"), "--front", str(tmp_path / "fr")], 1,
+         "--out is named like a file of the front"),
+        (["tune", f2, "--phase", "coordinate", "--world", w3, *base, "--checkpoint",
+          str(tmp_path / "fr" / "front.png"), "--front", str(tmp_path / "fr")], 1,
+         "--checkpoint is named like a file of the front"),
         (["tune", f2, "--phase", "fly", "--world", w3], 2, "Invalid value for '--phase'"),
         (["tune", f2, "--world", w3], 2, "Missing option '--phase'"),
         (["tune", f2, "--phase", "coordinate", "--algorithm", "ga"], 2,
@@ -232,6 +238,24 @@ def test_bad_arguments_fail_clearly_without_a_traceback(tmp_path):
         assert got == code and message in out and "Traceback" not in out, (argv, got, out)
     assert {f: (RULES / f).read_bytes() for f in before} == before
     assert not (tmp_path / "o.fz").exists()  # every case refused before the run
+
+
+def test_the_cascade_may_write_the_tuned_roles_file_in_its_rules_folder(tmp_path):
+    """docs/tune-cli.md's cascade: --rules rules/trained --out rules/trained/flc2.fz.
+    The tuned role's file in --rules is not read, so writing it is no overwrite."""
+    trained = tmp_path / "trained"
+    trained.mkdir()
+    for f in ("flc1_avoid.fz", "flc1_select.fz", "flc2.fz"):
+        (trained / f).write_bytes((RULES / f).read_bytes())
+    code, out = run(["tune", str(RULES / "flc2.fz"), "--phase", "coordinate", "--rules",
+                     str(trained), "--out", str(trained / "flc2.fz"), "--pop", "4", "--iters",
+                     "1", "-q"])
+    assert code == 0, out
+    assert (trained / "flc2.fz").read_text() != (RULES / "flc2.fz").read_text()  # tuned
+    code, out = run(["tune", str(RULES / "flc2.fz"), "--phase", "coordinate", "--rules",
+                     str(trained), "--out", str(trained / "flc1_select.fz"), "--pop", "4",
+                     "--iters", "1", "-q"])
+    assert code == 1 and "--out would overwrite the input file" in out, out
 
 
 def test_a_start_that_ends_every_episode_at_once_is_refused_before_the_run(tmp_path):

@@ -58,29 +58,36 @@ def default_checkpoint(out: str) -> str:
     return str(p.with_name(stem + ".checkpoint.json"))
 
 
-def _check_outputs(rules_file, worlds, rdir, out, checkpoint, front_dir) -> None:
+def _check_outputs(rules_file, worlds, rdir, role, out, checkpoint, front_dir) -> None:
     """Before the run: no file it writes (--out, the history beside it, the
     checkpoint, the front) replaces one it reads (the rule file, the worlds, the
-    fixed controllers) or another it writes, and each can be written; the folders
-    are made (--out results/flc2.fz makes results/, as a user expects)."""
+    fixed controllers: not the tuned role's file in --rules, which is not read,
+    so the cascade may write it) or another it writes, and each can be written;
+    the folders are made (--out results/flc2.fz makes results/, as a user expects)."""
     import re
 
     from ..cliutil import check_writes
-    from ..sim.scenario import FILES
+    from ..sim.scenario import FILES, ROLES
     from .run import history_path
 
-    inputs = [rules_file, *worlds, *(rdir / f for f in FILES)]
+    inputs = [rules_file, *worlds, *(rdir / f for r, f in zip(ROLES, FILES) if r != role)]
     writes = [("--out", out), ("the history (beside --out)", history_path(out)),
               ("--checkpoint", checkpoint)]
     if front_dir:
         d = Path(front_dir)
         if d.exists() and not d.is_dir():
             raise FzError(Diagnostic("--front names a file, not a folder", front_dir))
-        for f in inputs:  # the front's files are written, and older ones removed
-            if (re.fullmatch(r"solution-[0-9]{3}.*\.fz|front\.csv|front\.png", Path(f).name)
-                    and same_file(Path(f).parent, d)):
+        # the front's files are written, and older solutions removed
+        ours = re.compile(r"solution-[0-9]{3}.*\.fz|front\.csv|front\.png")
+        for f in inputs:
+            if ours.fullmatch(Path(f).name) and same_file(Path(f).parent, d):
                 raise FzError(Diagnostic(f"--front would replace or remove the input file {f}",
                                          str(f)))
+        for what, f in writes:
+            if ours.fullmatch(Path(f).name) and same_file(Path(f).parent, d):
+                raise FzError(Diagnostic(
+                    f"{what} is named like a file of the front in {d} (front.csv, front.png, "
+                    f"solution-NNN.fz), which would replace or remove it", str(f)))
         writes += [("--front", d / "front.csv")]
     check_writes(writes, inputs)
 
@@ -228,7 +235,7 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
     if same_file(out, rules_file):
         raise FzError(Diagnostic("--out would overwrite the file being tuned", out))
     checkpoint = checkpoint or default_checkpoint(out)
-    _check_outputs(rules_file, worlds, rdir, out, checkpoint, front_dir)
+    _check_outputs(rules_file, worlds, rdir, ph.role, out, checkpoint, front_dir)
 
     spec = ProblemSpec.from_files(phase_name, rules_file, worlds, rdir, system, aggregate,
                                   {"give_way": give_way, "escape_after": escape_after,
