@@ -225,6 +225,40 @@ def test_mirror_onto_inputs_with_their_own_sets():
     same_outputs(m, "m", {}, both, new, np.random.default_rng(6), 0, 10)
 
 
+def test_a_run_whose_merges_a_mirror_cannot_say_is_written_all_the_same():
+    """fzc tune writes what it can instead of losing the run: the merges with the
+    old names, else no merges (the merged sets' values are equal: same outputs)."""
+    from types import SimpleNamespace as NS
+
+    from fzc.tune.run import solution_text
+
+    def groups(*gs):
+        return NS(groups=lambda L: [[NS(owner=o, term=t) for o, t in g] for g in gs])
+
+    m = fzc.load_text(MIRROR, "mirror.fz")
+    notes: list = []
+    text = solution_text(NS(module=m, system="m", values=lambda x: {}), None, [0],
+                         groups([("R", "near"), ("R", "mid")]), {"tuned by": "test"}, notes)
+    assert term_names(text, "m", "R") == ["near", "far", "mid"]  # unmerged
+    assert "# merges: the sets are written unmerged" in text and "from R onto L" in text
+    assert len(notes) == 1 and notes[0].startswith("the sets are written unmerged")
+    same_outputs(m, "m", {}, [], text, np.random.default_rng(7), 0, 10)
+    # both sides merged alike but named apart by their centres: merged, old names
+    shifted = MIRROR.replace("  input L in [0, 10] m\n    near = gauss(0, 3)\n    far = gauss(10, 3)"
+                             "\n    mid = gauss(0, 3)", "  input L in [0, 10] m\n    near = gauss(4, 3)"
+                             "\n    far = gauss(10, 3)\n    mid = gauss(4, 3)")
+    m2 = fzc.load_text(shifted, "mirror.fz")
+    both = [[("R", "near"), ("R", "mid")], [("L", "near"), ("L", "mid")]]
+    notes = []
+    text = solution_text(NS(module=m2, system="m", values=lambda x: {}), None, [0],
+                         groups(*both), {"tuned by": "test"}, notes)
+    assert term_names(text, "m", "R") == term_names(text, "m", "L") == ["near", "far"]
+    assert "# merges: the merged sets keep their old names" in text and len(notes) == 1
+    X = np.random.default_rng(8).uniform(0, 10, size=(200, 2))
+    np.testing.assert_allclose(fzc.load_text(text, "new.fz").compile("m").batch(X),
+                               m2.compile("m").batch(X), rtol=1e-12, atol=1e-12)
+
+
 # ------------------------------------------------------------------ conditions, hedges, tune lines
 
 SMALL = """\
@@ -323,6 +357,18 @@ def test_header_is_deterministic_replaced_and_relative():
     assert again[split_header(again):] == a[split_header(a):]
     assert write_solution(tuned, "flc2", {}, [], None) == a  # no header given: kept as it is
     assert format_text(again) == again
+
+
+def test_a_crlf_file_is_written_back_with_crlf_throughout():
+    m = load("flc2.fz")
+    crlf = fzc.load_text(m.text.replace("\n", "\r\n"), "flc2.fz")
+    values = random_solution(m, "flc2", np.random.default_rng(9), FLC2_MERGED)
+    a = write_solution(crlf, "flc2", values, FLC2_MERGED, HEADER)
+    assert a.count("\n") == a.count("\r\n") and a.startswith(HEADER_BEGIN + "\r\n")
+    assert a.replace("\r\n", "\n") == write_solution(m, "flc2", values, FLC2_MERGED, HEADER)
+    again = write_solution(fzc.load_text(a, "flc2.fz"), "flc2", {}, [], HEADER)
+    assert again.count(HEADER_BEGIN) == 1  # its header is found and replaced, not stacked
+    assert again[split_header(again):] == a[split_header(a):] and "\r\n\r\nsystem" in again
 
 
 def test_split_header_only_takes_a_whole_header():

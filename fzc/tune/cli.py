@@ -300,6 +300,8 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
             f"distinct of {result.merger.n_labels} sets")
     if failures:
         say(f"warning: {failures} evaluation(s) failed twice and were scored infeasible")
+    for note in written.notes:  # even with --quiet: the file is not what the run merged
+        click.echo(f"{written.out}: warning: {note}", err=True)
     say(f"wrote {written.out}, {written.history}"
         + (f", {len(written.front) - 2} front solutions + front.csv + front.png in {front_dir}"
            if front_dir else ""))

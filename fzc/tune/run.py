@@ -336,14 +336,40 @@ def header(problem, cfg: RunConfig, F_row, index: Optional[int] = None) -> Dict[
     return h
 
 
-def solution_text(problem, x, labels_row, merger, head: Dict[str, str]) -> str:
-    """One solution written back into the tuned file's text."""
-    from .writeback import write_solution
+def solution_text(problem, x, labels_row, merger, head: Dict[str, str],
+                  notes: Optional[List[str]] = None) -> str:
+    """One solution written back into the tuned file's text.
+
+    Where a mirror reads sets on inputs that own them and the merges or names
+    differ between the two sides (docs/learned-rules.md), no text says the
+    merged solution: it is written with its merges but the old names, else
+    without its merges (the merged sets apart, with their equal values: the
+    same outputs). What was given up goes into the header and into notes, so
+    a run never ends without its result."""
+    from .writeback import MirrorConflict, write_solution
 
     merged = []
     if merger is not None and labels_row is not None and len(labels_row):
         merged = [[(r.owner, r.term) for r in g] for g in merger.groups(labels_row)]
-    return write_solution(problem.module, problem.system, problem.values(x), merged, head)
+    values = problem.values(x)
+    try:
+        return write_solution(problem.module, problem.system, values, merged, head)
+    except MirrorConflict as e:
+        if not merged:
+            raise
+        why = e.message
+    for groups, relabel, gave_up in ((merged, "none", "the merged sets keep their old names"),
+                                     ([], "merged", "the sets are written unmerged, the merged "
+                                                    "ones with their equal values")):
+        try:
+            text = write_solution(problem.module, problem.system, values, groups,
+                                  {**head, "merges": f"{gave_up}: {why}"}, relabel=relabel)
+        except MirrorConflict:
+            continue
+        if notes is not None and f"{gave_up}: {why}" not in notes:
+            notes.append(f"{gave_up}: {why}")
+        return text
+    raise AssertionError("a solution without merges always has a text")  # pragma: no cover
 
 
 def lint_of(problem, text: str, path: str) -> Optional[Dict[str, int]]:
@@ -363,6 +389,7 @@ class Written:
     history: str
     front: List[str] = field(default_factory=list)
     lint: Optional[Dict[str, int]] = None
+    notes: List[str] = field(default_factory=list)  # what the text could not say (merges)
 
 
 def history_path(out: str) -> str:
@@ -427,12 +454,13 @@ def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
         raise FzError("no feasible solution was found (every simulation failed)")
     i = result.chosen
     L = result.labels[i] if result.labels is not None and len(result.labels) else None
+    notes: List[str] = []
     text = solution_text(problem, result.X[i], L, result.merger,
-                         header(problem, cfg, result.F[i]))
+                         header(problem, cfg, result.F[i]), notes)
     _write(out, text)
     hist = history_path(out)
     _write(hist, history_csv(problem, result.history))
-    w = Written(out, hist, lint=lint_of(problem, text, out))
+    w = Written(out, hist, lint=lint_of(problem, text, out), notes=notes)
     if front_dir:
         d = Path(front_dir)
         try:
@@ -449,7 +477,7 @@ def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
         for j, name in enumerate(names):
             Lj = result.labels[j] if result.labels is not None and len(result.labels) else None
             t = solution_text(problem, result.X[j], Lj, result.merger,
-                              header(problem, cfg, result.F[j], index=j))
+                              header(problem, cfg, result.F[j], index=j), notes)
             _write(str(d / name), t)
         _write(str(d / "front.csv"), front_csv(problem, result.F, names, i))
         plot_front(problem, result.F, i, str(d / "front.png"),

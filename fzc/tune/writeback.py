@@ -335,6 +335,11 @@ def plan_solution(module, system_name: str, values: Mapping[str, float],
     return dataclasses.replace(plan, tune=tune, summary=summary)
 
 
+class MirrorConflict(FzError):
+    """A mirror would read a set under a name its target input does not give it:
+    the merges or renames of the solution cannot be written (the values can)."""
+
+
 def _check_mirrors(system: ir.System, owners: _Owners, plan: Plan) -> None:
     """A mirror reads its source's term names on other inputs: they must still agree."""
     blocks = {b.name: b for b in system.blocks if isinstance(b, ir.Block)}
@@ -353,7 +358,7 @@ def _check_mirrors(system: ir.System, owners: _Owners, plan: Plan) -> None:
                     continue
                 na, nb = plan.resolve(oa, t.term), plan.resolve(ob, t.term)
                 if na != nb:
-                    raise FzError(
+                    raise MirrorConflict(
                         f"block '{m.name}' mirrors '{src.name}' from {a} onto {b}, whose sets "
                         f"are not the same: '{t.term}' would be '{na}' on {a} but '{nb}' on "
                         f"{b}; merge and rename the sets of {oa} and {ob} alike, or give the "
@@ -759,6 +764,8 @@ def write_solution(module, system_name: str, values: Mapping[str, float],
         if "source" not in h and not module.path.startswith("<"):
             h["source"] = module.path
         edits.append((0, split_header(module.text), header_block(h, plan.summary) + "\n"))
+    if module.text.count("\r\n") * 2 > module.text.count("\n"):  # a CRLF file stays one
+        edits = [(a, b, re.sub(r"(?<!\r)\n", "\r\n", t)) for a, b, t in edits]
     new_text = _apply_edits(module.text, edits)
     _verify(module, new_text, system.name, values, plan)
     return new_text
