@@ -9,6 +9,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -213,6 +214,24 @@ def _damage(path, how):
         st["iteration"] = -5
     elif how == "iteration-mismatch":
         st["iteration"] = 0
+    elif how.startswith(("labels", "positions")):
+        from fzc.tune.checkpoint import decode, encode
+
+        key = "L" if how.startswith("labels") else "X"
+        a = decode(st["algorithm"][key])
+        if how == "labels-high":
+            a[:] = 99
+        elif how == "labels-negative":
+            a[:] = -3
+        elif how == "labels-not-first":
+            a[0, 2], a[0, 1] = 1, 0  # set 2 in the group of set 1, which is in set 0's
+        elif how == "labels-across":
+            a[0, :] = 0  # every set of the layout in one group, D1's and v1's alike
+        elif how == "positions-nan":
+            a[0, 0] = np.nan
+        else:
+            a[0, 0] = 1e9
+        st["algorithm"][key] = encode(a)
     else:
         st["algorithm"]["X"]["shape"] = [-4, st["algorithm"]["X"]["shape"][1]]
     path.write_text(json.dumps(doc))
@@ -226,6 +245,12 @@ def _damage(path, how):
     ("iteration", "iteration -5 is not a whole number >= 0"),
     ("iteration-mismatch", "iteration 0, but 1 history rows"),
     ("shape", "an array's shape is a list of sizes >= 0, not [-4, 120]"),
+    ("labels-high", "set labels that do not name their group's first set"),
+    ("labels-negative", "set labels that do not name their group's first set"),
+    ("labels-not-first", "set labels that do not name their group's first set"),
+    ("labels-across", "set labels that group sets which cannot merge"),
+    ("positions-nan", "positions that are not finite or lie outside the parameter bounds"),
+    ("positions-outside", "positions that are not finite or lie outside the parameter bounds"),
 ])
 def test_a_damaged_checkpoint_is_refused(tmp_path, how, message):
     out = tmp_path / "o.fz"

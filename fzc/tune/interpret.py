@@ -264,6 +264,17 @@ class Merger:
         self._mclass = np.array(merge_class, dtype=np.int64)
 
     # ------------------------------------------------------------ Structure
+    def check_labels(self, labels: np.ndarray) -> None:
+        """Refuse (ValueError) label rows that are not groupings as this class makes
+        them: each set labelled by its group's smallest index, in its own merge class."""
+        L = np.asarray(labels, dtype=np.int64)
+        idx = np.arange(self.n_labels)
+        if not ((L >= 0).all() and (L <= idx).all()
+                and (np.take_along_axis(L, L, axis=1) == L).all()):
+            raise ValueError("set labels that do not name their group's first set")
+        if not (self._mclass[L] == self._mclass[idx]).all():
+            raise ValueError("set labels that group sets which cannot merge")
+
     def initial_labels(self, X: np.ndarray) -> np.ndarray:
         k = np.asarray(X).shape[0]
         return np.tile(np.arange(self.n_labels, dtype=np.int64), (k, 1))

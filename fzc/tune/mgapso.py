@@ -246,6 +246,26 @@ def _arr(v, dtype, shape) -> np.ndarray:
     return a.reshape(shape).copy()
 
 
+def _saved_labels(v, shape, structure) -> np.ndarray:
+    """Label rows read back from a checkpoint, refused (ValueError: "damaged
+    checkpoint") where the structure has a `check_labels` and it refuses them
+    (labels mean what the structure makes them mean)."""
+    L = _arr(v, np.int64, shape)
+    check = getattr(structure, "check_labels", None)
+    if check is not None and L.size:
+        check(L)
+    return L
+
+
+def _saved_positions(v, shape, bounds: _Bounds) -> np.ndarray:
+    """Positions read back from a checkpoint: finite and within the bounds."""
+    X = _arr(v, float, shape)
+    if X.size and not (np.isfinite(X).all() and (X >= bounds.lower).all()
+                       and (X <= bounds.upper).all()):
+        raise ValueError("positions that are not finite or lie outside the parameter bounds")
+    return X
+
+
 def _check_state(d: Dict[str, Any], algorithm: str, settings: Settings, bounds: _Bounds,
                  n_obj: int) -> None:
     if d.get("algorithm") != algorithm:
@@ -498,16 +518,17 @@ class MGAPSO:
         pop, n, m = self.settings.pop, self.n, self.n_obj
         nl = int(self.structure.n_labels)
         nb = len(d["BF"])
-        X = _arr(d["X"], float, (pop, n))
-        L = _arr(d["L"], np.int64, (pop, nl))
+        st, b = self.structure, self.bounds
+        X = _saved_positions(d["X"], (pop, n), b)
+        L = _saved_labels(d["L"], (pop, nl), st)
         V = _arr(d["V"], float, (pop, n))
         new = _arr(d["new"], bool, (pop,))
-        PX = _arr(d["PX"], float, (pop, n))
+        PX = _saved_positions(d["PX"], (pop, n), b)
         PF = _arr(d["PF"], float, (pop, m))
-        PL = _arr(d["PL"], np.int64, (pop, nl))
-        BX = _arr(d["BX"], float, (nb, n))
+        PL = _saved_labels(d["PL"], (pop, nl), st)
+        BX = _saved_positions(d["BX"], (nb, n), b)
         BF = _arr(d["BF"], float, (nb, m))
-        BL = _arr(d["BL"], np.int64, (nb, nl))
+        BL = _saved_labels(d["BL"], (nb, nl), st)
         _set_rng_state(self.rng, d["rng"])
         self._X, self._L, self._V, self._new = X, L, V, new
         self._PX, self._PF, self._PL = PX, PF, PL

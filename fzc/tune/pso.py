@@ -21,7 +21,8 @@ import numpy as np
 from ..errors import FzError
 from . import pareto
 from .mgapso import (Settings, _arr, _Bounds, _check_state, _front_update, _initial,
-                     _labels, _objectives, _rng_state, _set_rng_state)
+                     _labels, _objectives, _rng_state, _saved_labels, _saved_positions,
+                     _set_rng_state)
 from .structure import NoStructure, Structure
 
 __all__ = ["PSO"]
@@ -135,15 +136,16 @@ class PSO:
         pop, n, m = self.settings.pop, self.n, self.n_obj
         nl = int(self.structure.n_labels)
         na = len(d["AF"])
-        X = _arr(d["X"], float, (pop, n))
-        L = _arr(d["L"], np.int64, (pop, nl))
+        st, b = self.structure, self.bounds
+        X = _saved_positions(d["X"], (pop, n), b)
+        L = _saved_labels(d["L"], (pop, nl), st)
         V = _arr(d["V"], float, (pop, n))
-        PX = _arr(d["PX"], float, (pop, n))
+        PX = _saved_positions(d["PX"], (pop, n), b)
         Pg = _arr(d["Pg"], float, (pop,))
-        PL = _arr(d["PL"], np.int64, (pop, nl))
-        AX = _arr(d["AX"], float, (na, n))
+        PL = _saved_labels(d["PL"], (pop, nl), st)
+        AX = _saved_positions(d["AX"], (na, n), b)
         AF = _arr(d["AF"], float, (na, m))
-        AL = _arr(d["AL"], np.int64, (na, nl))
+        AL = _saved_labels(d["AL"], (na, nl), st)
         _set_rng_state(self.rng, d["rng"])
         self._X, self._L, self._V = X, L, V
         self._PX, self._Pg, self._PL = PX, Pg, PL
