@@ -221,6 +221,7 @@ def plot_world(world, result=None, path=None, title: Optional[str] = None) -> No
     colours = [f"C{i % 10}" for i in range(len(sc.starts))]
     for i, (x, y, h) in enumerate(sc.starts):
         ax.plot(x, y, marker=(3, 0, math.degrees(h) - 90), ms=6, color=colours[i], zorder=4)
+    x0, y0, x1, y1 = 0.0, 0.0, W, H  # the view: the box, and any path that left it
     if result is not None:
         for i, r in enumerate(result.robots):
             if r.trajectory is None:
@@ -229,8 +230,11 @@ def plot_world(world, result=None, path=None, title: Optional[str] = None) -> No
             ax.plot(tr[:, 0], tr[:, 1], lw=1.0, color=colours[i], zorder=3)
             ax.plot(tr[-1, 0], tr[-1, 1], marker="o" if r.arrived_step is not None else "x",
                     ms=4, color=colours[i], zorder=4)
-    ax.set_xlim(-0.02 * W, 1.02 * W)
-    ax.set_ylim(-0.02 * H, 1.02 * H)
+            if len(tr):
+                x0, x1 = min(x0, float(tr[:, 0].min())), max(x1, float(tr[:, 0].max()))
+                y0, y1 = min(y0, float(tr[:, 1].min())), max(y1, float(tr[:, 1].max()))
+    ax.set_xlim(x0 - 0.02 * (x1 - x0), x1 + 0.02 * (x1 - x0))
+    ax.set_ylim(y0 - 0.02 * (y1 - y0), y1 + 0.02 * (y1 - y0))
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")

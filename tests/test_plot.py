@@ -92,3 +92,27 @@ def test_an_infinite_range_is_drawn_over_its_sets():
     assert (lo, hi) == pytest.approx(view_range(float("-inf"), 0.0, m.system().input_decls[0].terms))
     assert (lo, hi) == pytest.approx((-12.0, 0.0))
     assert np.all(np.isfinite(curves(ax)["a"][0]))
+
+
+def test_a_world_plot_shows_a_path_that_left_the_box():
+    """The paper's stack does not stop a robot at a wall: its path out is drawn."""
+    from types import SimpleNamespace as NS
+
+    from fzc.plot import plot_world
+    from fzc.sim.world import parse_world
+
+    w = parse_world("[world]\nsize = [100, 50]\n[scenario]\ntarget = [90, 40]\n"
+                    "starts = [[10, 10, 0]]\n")
+    inside = NS(trajectory=np.array([[10.0, 10.0, 0], [50, 20, 0]]), arrived_step=None,
+                collisions=0)
+    out = NS(trajectory=np.array([[10.0, 10.0, 0], [120, -30, 0]]), arrived_step=None,
+             collisions=3)
+
+    def limits(r):
+        ax = plot_world(w, NS(robots=[r], arrivals=[None], all_arrived=False)).axes[0]
+        return ax.get_xlim(), ax.get_ylim()
+
+    (x0, x1), (y0, y1) = limits(inside)
+    assert x0 < 0 < 100 < x1 < 103 and y0 < 0 < 50 < y1 < 52  # the box, a margin round it
+    (x0, x1), (y0, y1) = limits(out)
+    assert x1 > 120 and y0 < -30 and y1 > 50
