@@ -12,7 +12,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import List, Union
+from typing import Iterable, List, Union
 
 import click
 
@@ -84,9 +84,14 @@ def _umask() -> int:
     return mask
 
 
-def write_atomic(path: Path, data: Union[str, bytes]) -> None:
+Data = Union[str, bytes, Iterable[str]]  # an iterable: text written piece by piece
+
+
+def write_atomic(path: Path, data: Data) -> None:
     """Write via a temporary file in the same folder and rename over the target:
     readers never see half a file, and an error leaves the old file as it was.
+    `data` may be an iterable of str pieces, so that a large text (a long
+    episode's JSON) is never whole in memory.
 
     A symbolic link is written through: the file it points to is replaced (the
     temporary file goes next to it) and the link stays. A path that is not a file
@@ -119,7 +124,11 @@ def write_atomic(path: Path, data: Union[str, bytes]) -> None:
         raise OSError(e.errno, e.strerror, str(given)) from None
 
 
-def _mode(data: Union[str, bytes]) -> dict:
+def _pieces(data: Data) -> Iterable[Union[str, bytes]]:
+    return (data,) if isinstance(data, (str, bytes)) else data
+
+
+def _mode(data: Data) -> dict:
     """open()'s arguments for writing data as given: bytes raw, text as UTF-8 with its
     line ends untouched."""
     return {"mode": "wb"} if isinstance(data, bytes) else {
@@ -147,22 +156,23 @@ def _descriptor(path: Path):
     return None
 
 
-def _write_fd(fd: int, data: Union[str, bytes]) -> None:
-    raw = data if isinstance(data, bytes) else data.encode("utf-8")
+def _write_fd(fd: int, data: Data) -> None:
     for stream in (sys.stdout, sys.stderr):
         try:
             if stream is not None and stream.fileno() == fd:
                 stream.flush()  # what was printed before comes first
         except (AttributeError, OSError, ValueError):
             pass
-    view = memoryview(raw)
-    while view:
-        view = view[os.write(fd, view):]
+    for piece in _pieces(data):
+        view = memoryview(piece if isinstance(piece, bytes) else piece.encode("utf-8"))
+        while view:
+            view = view[os.write(fd, view):]
 
 
-def _write_stream(path: Path, data: Union[str, bytes]) -> None:
+def _write_stream(path: Path, data: Data) -> None:
     with open(path, **_mode(data)) as fh:
-        fh.write(data)
+        for piece in _pieces(data):
+            fh.write(piece)
 
 
 def same_file(a, b) -> bool:
@@ -224,11 +234,12 @@ def probe_writable(path, option: str) -> None:
         raise FzError(Diagnostic(f"{option}: cannot write here: {e.strerror or e}", str(p)))
 
 
-def _write_atomic(path: Path, data: Union[str, bytes]) -> None:
+def _write_atomic(path: Path, data: Data) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
     try:
         with os.fdopen(fd, **_mode(data)) as fh:
-            fh.write(data)
+            for piece in _pieces(data):
+                fh.write(piece)
             fh.flush()
             os.fsync(fh.fileno())
         try:  # the old file's mode, else what open() would give a new file

@@ -273,6 +273,24 @@ def test_an_atomic_write_sweeps_the_temporary_files_a_kill_left(tmp_path):
     assert fresh.exists() and other.exists()
 
 
+def test_an_atomic_write_takes_its_text_in_pieces(tmp_path):
+    """A long episode's JSON comes as pieces; a failure midway leaves the old file."""
+    from fzc.cliutil import write_atomic
+
+    target = tmp_path / "o.json"
+    write_atomic(target, (f"{k}\r\n" for k in range(3)))
+    assert target.read_bytes() == b"0\r\n1\r\n2\r\n"
+
+    def broken():
+        yield "half"
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(OSError, match=str(target)):
+        write_atomic(target, broken())
+    assert target.read_bytes() == b"0\r\n1\r\n2\r\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["o.json"]  # no temporary file left
+
+
 def test_ctrl_c_while_click_loads_a_command_is_an_interrupt_not_aborted(monkeypatch, capsys):
     """click turns Ctrl-C into Abort ('Aborted!', exit 1); the entry point says
     `fzc: interrupted` and exits 130, as for an interrupt anywhere else."""

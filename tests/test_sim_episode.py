@@ -244,6 +244,25 @@ def test_handcoded_switch_in_an_episode_follows_its_rule(ctl):
     assert set(d["behaviour"]) <= {"seek", "avoid", "avoid-mirrored"}
 
 
+def test_the_json_in_pieces_is_the_json_whole(ctl):
+    """fzc sim --json streams the text, records a few rows at a time: it must be
+    json.dumps of to_json() exactly, whatever the piece size, non-finite numbers null."""
+    import json
+
+    w = world("", "target = [90, 50]\nstarts = [[10, 45, 0], [10, 60, 0]]")
+    res = run_episode(w, ctl, Options(), record=True)
+    whole = json.dumps(res.to_json(), allow_nan=False)
+    for rows in (1, 7, 4096):
+        assert "".join(res.json_pieces(rows)) == whole
+    assert res.dumps() == whole
+    res.robots[0].lidar[3, 2] = float("nan")  # not from a checked world, but never NaN text
+    res.robots[1].speed[0] = float("inf")
+    d = json.loads(res.dumps())
+    assert d["robots"][0]["lidar"][3][2] is None and d["robots"][1]["speed"][0] is None
+    assert d["robots"][0]["lidar"][4] == res.robots[0].lidar[4].tolist()
+    assert "".join(res.json_pieces(5)) == res.dumps()
+
+
 HELD_AVOID = """\
 system avoid: tsk 0
   domain dist in [0, 80] m

@@ -37,9 +37,12 @@ def default_rules(world_path: str) -> Path:
                              world_path))
 
 
-def _write(path: str, text: str) -> None:
+def _write(path: str, text) -> None:
+    """Write text (a str, or an iterable of str pieces) to path, atomically."""
     if path == "-":  # --json -: the JSON on standard output (the summary went to stderr)
-        click.echo(text)
+        for piece in ((text,) if isinstance(text, str) else text):
+            click.echo(piece, nl=False)
+        click.echo()
         return
     try:
         write_atomic(Path(path), text)
@@ -176,7 +179,7 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
                   if w.scenario.approach == "lanes" and w.scenario.lane_hold else ""))
     say(res.summary())
     if json_out:
-        _write(json_out, res.dumps())
+        _write(json_out, res.json_pieces())
     if plot_out:
         from ..plot import plot_world
 

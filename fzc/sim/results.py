@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
-from typing import List, Optional, Tuple
+from typing import Iterator, List, Optional, Tuple
 
 import numpy as np
 
@@ -24,6 +24,14 @@ BEHAVIOURS = ("avoid", "seek", "avoid-mirrored")
 
 def _opt(x: float) -> Optional[float]:
     return None if x != x else float(x)
+
+
+def _dump(v) -> str:
+    """Strict JSON of v: a non-finite float written null."""
+    try:
+        return json.dumps(v, allow_nan=False)
+    except ValueError:
+        return json.dumps(_finite(v), allow_nan=False)
 
 
 def _finite(v):
@@ -53,13 +61,14 @@ class RobotResult:
     behaviour: Optional[np.ndarray] = None  # (T_i,) 0 avoid, 1 seek, 2 mirrored avoid
     blocked: int = 0  # steps the guard stopped it short of an obstacle (Options.guard)
 
-    def to_json(self) -> dict:
+    def to_json(self, arrays: bool = False) -> dict:
+        """The robot's JSON object; arrays: its records as numpy arrays, not lists."""
         d = {"start": [float(v) for v in self.start]}
         if self.trajectory is not None:
-            d["trajectory"] = self.trajectory.tolist()
-            d["lidar"] = self.lidar.tolist()
-            d["speed"] = self.speed.tolist()
-            d["behaviour"] = [BEHAVIOURS[b] for b in self.behaviour]
+            names = np.array(BEHAVIOURS)[np.asarray(self.behaviour, dtype=np.int64)]
+            rec = {"trajectory": self.trajectory, "lidar": self.lidar, "speed": self.speed,
+                   "behaviour": names}
+            d.update(rec if arrays else {k: v.tolist() for k, v in rec.items()})
         d.update(arrived_step=self.arrived_step, collisions=self.collisions,
                  robot_contacts=self.robot_contacts, path_length=self.path_length,
                  final_distance=self.final_distance,
@@ -113,22 +122,41 @@ class EpisodeResult:
     def completion_step(self) -> Optional[float]:
         return max(self.arrivals) if self.all_arrived else None
 
-    def to_json(self) -> dict:
-        return {"dt": self.dt, "steps": self.steps, "arrival_spread": self.arrival_spread,
-                "completion_step": self.completion_step, "world": self.world_name,
-                "arrived": sum(a is not None for a in self.arrivals),
-                "collisions": sum(r.collisions for r in self.robots),
-                "robot_contacts": sum(r.robot_contacts for r in self.robots),
-                "blocked": sum(r.blocked for r in self.robots),
-                "robots": [r.to_json() for r in self.robots]}
+    def to_json(self, robots: bool = True) -> dict:
+        """The episode's JSON object (robots: False leaves the robots' list out)."""
+        d = {"dt": self.dt, "steps": self.steps, "arrival_spread": self.arrival_spread,
+             "completion_step": self.completion_step, "world": self.world_name,
+             "arrived": sum(a is not None for a in self.arrivals),
+             "collisions": sum(r.collisions for r in self.robots),
+             "robot_contacts": sum(r.robot_contacts for r in self.robots),
+             "blocked": sum(r.blocked for r in self.robots)}
+        if robots:
+            d["robots"] = [r.to_json() for r in self.robots]
+        return d
 
     def dumps(self) -> str:
-        """Strict JSON: a non-finite number (none comes from a checked world) is null."""
-        d = self.to_json()
-        try:
-            return json.dumps(d, allow_nan=False)
-        except ValueError:
-            return json.dumps(_finite(d), allow_nan=False)
+        """Strict JSON: a non-finite number is null (the text of `to_json()`)."""
+        return "".join(self.json_pieces())
+
+    def json_pieces(self, rows: int = 4096) -> Iterator[str]:
+        """`dumps()` in pieces, each array of a robot's records `rows` rows at a time:
+        a long episode's JSON (8 robots x 1e6 steps: 1.8 GB) is never whole in
+        memory, nor its records as Python lists (which took 9 GB)."""
+        d = self.to_json(robots=False)
+        yield _dump(d)[:-1] + ', "robots": ['
+        for k, r in enumerate(self.robots):
+            yield ", " * (k > 0) + "{"
+            for j, (key, v) in enumerate(r.to_json(arrays=True).items()):
+                yield ", " * (j > 0) + json.dumps(key) + ": "
+                if isinstance(v, np.ndarray):
+                    yield "["
+                    for a in range(0, len(v), rows):
+                        yield ", " * (a > 0) + _dump(v[a:a + rows].tolist())[1:-1]
+                    yield "]"
+                else:
+                    yield _dump(v)
+            yield "}"
+        yield "]}"
 
     def summary(self) -> str:
         """The table `fzc sim` prints."""
