@@ -5,8 +5,15 @@ layout, comments and number spelling (`60`, `60.0`, `6e1` are one number).
 On top of that the diff ignores what carries no meaning: redundant
 parentheses that only restate the left fold of an `and`/`or` chain, the order
 of the terms of a linear consequent, the order of the values and checks of an
-`expect` line, the order of settings and of labelled rules. Block aliases
-compare by position, so renaming one is a rename, not a change of its rules.
+`expect` line, the order of settings and of labelled rules, a weight of 1
+written or not (`with 1`). A block's aliases are local names: an old alias
+pairs with the new one that stands for the same input, and the rules, mirrors
+and tune patterns that name it compare through that pairing, so renaming
+aliases is no change at all; binding one to another input is.
+
+Tune lines pair by content first, wherever they stand. Later lines override
+earlier ones, so a line that moved is a change where it crossed a line that
+selects a parameter it selects too and fixes or bounds it otherwise.
 
 Renames are told apart from edits: an entity missing on one side and one on
 the other side with the same content under another name is a rename. Rules
@@ -37,7 +44,7 @@ from dataclasses import dataclass
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 from . import ir
-from .params import rule_labels, slots
+from .params import pattern_regex, rule_labels, slots
 from .format import format_check
 from .format import format_consequent as _consequent
 from .format import format_expr as _expr
@@ -51,12 +58,13 @@ class Change:
     """One difference in meaning.
 
     kind: system | setting | variable | term | rule | parameter | block | expect | tune
-    action: added | removed | changed | renamed | merged
+    action: added | removed | changed | renamed | merged | moved
     what: the entity, named as in the new file (the old file for `removed`
     and `merged`); old/new: its text before and after (None for the side that
     lacks it). For a rename, old and new are the old and new names; for a
     term merged into another (gone, the references to it now name the other),
-    the gone term's name and the one it was merged into.
+    the gone term's name and the one it was merged into; for a tune line
+    moved (`what` its new place, `#1`), its old place (`#5`) and its text.
     """
 
     system: str
@@ -298,6 +306,9 @@ class _Names:
         self.owner: Dict[str, str] = {}  # old term owner -> new term owner
         self.block: Dict[str, str] = {}
         self.label: Dict[str, str] = {}  # old rule label -> new
+        # old block -> old alias -> (what it compares as, the new alias's name)
+        self.alias: Dict[str, Dict[str, Tuple[str, str]]] = {}
+        self.alias_of_rule: Dict[str, Dict[str, str]] = {}  # old label -> old alias -> new
 
     def v(self, name: str) -> str:
         return self.var.get(name, name)
@@ -354,19 +365,36 @@ class _Canon:
             return ir.Assign(out, tuple(terms))
         return ir.IsTerm(out, self.names.term.get((c.output, c.term), c.term), c.hedges)
 
-    @staticmethod
-    def aliases(block: Optional[ir.Block]) -> Dict[str, Tuple[int, str]]:
-        """A block's aliases -> (position, bound input): aliases compare by position."""
+    def alias_ids(self, block: ir.Block) -> Dict[str, str]:
+        """A block's aliases -> what they compare as: a position in the new header.
+
+        An alias's name carries no meaning, so the old side's aliases take the
+        place of the new ones they pair with (see _SystemDiff._pair_aliases);
+        one that pairs with none gets a place no new alias has. Before blocks
+        pair, and for a block that pairs with none, aliases compare by position.
+        """
+        paired = self.names.alias.get(block.name)
+        if paired is None:
+            return {b.alias: str(i) for i, b in enumerate(block.params)}
+        return {b.alias: paired[b.alias][0] if b.alias in paired else f"old{i}"
+                for i, b in enumerate(block.params)}
+
+    def aliases(self, block: Optional[ir.Block]) -> Dict[str, Tuple[str, str]]:
+        """A block's aliases -> (what they compare as, bound input)."""
         if block is None:
             return {}
-        return {b.alias: (i, b.target) for i, b in enumerate(block.params)}
+        ids = self.alias_ids(block)
+        return {b.alias: (ids[b.alias], b.target) for b in block.params}
 
     def rule(self, r: ir.Rule, block: Optional[ir.Block]):
-        """A rule's meaning without its label or block: (condition, consequents, weight)."""
+        """A rule's meaning without its label or block: (condition, consequents, weight).
+
+        No weight is a weight of 1 (`with 1` means what no `with` means).
+        """
         al = self.aliases(block)
         return (self.expr(r.condition, al),
                 tuple(self.consequent(c, al) for c in r.consequents),
-                r.weight)
+                _ONE if r.weight is None else r.weight)
 
     def block_of(self, block: Optional[ir.Block]) -> Optional[str]:
         return None if block is None else self.names.block.get(block.name, block.name)
@@ -436,6 +464,16 @@ def _pair_rules(la: Sequence[str], lb: Sequence[str], ka: Sequence, kb: Sequence
                 *((ka[i], la[i], sa[i]) if side == "old" else (kb[i], lb[i], sb[i])))):
             pair[free_b[y]] = free_a[x]
     return pair
+
+
+def _weight_written(old: ir.Rule, new: ir.Rule) -> bool:
+    """Whether a weight other than 1 was written or taken away: a change of the rule.
+
+    Not a parameter change: a written weight is a parameter, no weight is not.
+    """
+    if (old.weight is None) == (new.weight is None):
+        return False
+    return (new.weight if old.weight is None else old.weight) != _ONE
 
 
 def _by_key(items: Iterable, key) -> Dict[tuple, object]:
@@ -523,10 +561,8 @@ class _SystemDiff:
         self.blocks()
         self.rules()
         self.mirrors()
-        self.sequence("expect", a.expects, b.expects, self._expect_key, _expect_text)
-        ta = a.tune.lines if a.tune else ()
-        tb = b.tune.lines if b.tune else ()
-        self.sequence("tune", ta, tb, self._tune_key, _tune_text)
+        self.expects()
+        self.tune()
         return [c for _, c in sorted(self.out, key=lambda kc: kc[0])]
 
     @staticmethod
@@ -874,9 +910,9 @@ class _SystemDiff:
 
     def _mirror_key(self, side: _Side, canon: _Canon, m: ir.Mirror):
         src = side.blocks.get(m.source, (None, 0))[0]
-        pos = {p.alias: i for i, p in enumerate(src.params)} if isinstance(src, ir.Block) else {}
+        pos = canon.alias_ids(src) if isinstance(src, ir.Block) else {}
         mapping = tuple(sorted(
-            ((pos[x.alias], "") if x.alias in pos else (-1, canon.names.v(x.alias)))
+            ((pos[x.alias], "") if x.alias in pos else ("-", canon.names.v(x.alias)))
             + (canon.names.v(x.target),) for x in m.mapping))
         return (canon.names.block.get(m.source, m.source), mapping,
                 tuple(sorted(canon.names.v(n) for n in m.negate)))
@@ -891,6 +927,7 @@ class _SystemDiff:
                 (a if s == "old" else b).blocks[n][0])):
             self.names.block[old[i]] = new[j]
         inv = {v: k for k, v in self.names.block.items()}
+        self._alias_pairs(inv)
         for n, (blk, i) in b.blocks.items():
             o = inv.get(n, n)
             if o not in a.blocks:
@@ -909,21 +946,64 @@ class _SystemDiff:
             if n not in b.blocks and n not in self.names.block:
                 self.emit((i, -1), "block", n, _block_text(blk), None, "removed", removed=True)
 
-    def bindings(self, old: ir.Block, new: ir.Block, pos):
-        """A block's inputs (by position), and its aliases renamed in place.
+    def _alias_pairs(self, inv: Dict[str, str]):
+        """Pair the aliases of every block that kept its place (by name or rename).
 
-        An alias is local, so renaming one changes no rule; it does rename the
-        coefficient parameters written with it (`rule.1.theta.x1`).
+        Rules, mirrors and tune patterns then read an old alias as the new
+        one it pairs with (names.alias, names.alias_of_rule).
         """
-        if tuple(self.names.v(p.target) for p in old.params) != tuple(
-                p.target for p in new.params):
+        self.alias_pairs: Dict[int, Dict[int, int]] = {}  # id(new block) -> its pairs
+        for n, (blk, _) in self.b.blocks.items():
+            ob = self.a.blocks.get(inv.get(n, n), (None,))[0]
+            if not (isinstance(blk, ir.Block) and isinstance(ob, ir.Block)):
+                continue
+            pairs = self.alias_pairs[id(blk)] = self._pair_aliases(ob, blk)
+            new = {ob.params[i].alias: (str(j), blk.params[j].alias) for i, j in pairs.items()}
+            self.names.alias.setdefault(ob.name, new)
+            for _, lab, rb, _ in self.a.rules:
+                if rb is ob:
+                    self.names.alias_of_rule[lab] = {x: y for x, (_, y) in new.items()}
+
+    def _pair_aliases(self, old: ir.Block, new: ir.Block) -> Dict[int, int]:
+        """Old alias -> new alias, as indices into the headers: what each alias became.
+
+        An alias is a local name for an input: its name carries no meaning,
+        the input it stands for does. 1. Same name, same input. 2. Same input,
+        where one of the two names is not on the other side: a rename (the
+        names kept and the inputs swapped is a rebinding, not two renames).
+        3. Same name: rebound. 4. The rest in order: renamed and rebound.
+        """
+        xs, ys = old.params, new.params
+        names_x, names_y = {p.alias for p in xs}, {p.alias for p in ys}
+        same_input = lambda x, y: self.names.v(x.target) == y.target
+        steps = [
+            lambda x, y: x.alias == y.alias and same_input(x, y),
+            lambda x, y: same_input(x, y) and (x.alias not in names_y or y.alias not in names_x),
+            lambda x, y: x.alias == y.alias,
+            lambda x, y: True,
+        ]
+        pair: Dict[int, int] = {}
+        for ok in steps:
+            for i, x in enumerate(xs):
+                taken = set(pair.values())
+                j = next((j for j, y in enumerate(ys) if j not in taken and ok(x, y)), None)
+                if i not in pair and j is not None:
+                    pair[i] = j
+        return pair
+
+    def bindings(self, old: ir.Block, new: ir.Block, pos):
+        """A block's inputs, alias by paired alias: an alias bound to another input.
+
+        Renamed aliases are no change: an alias is local, and the rules (and
+        the tune patterns that name the coefficients written with it,
+        `rule.1.theta.x1`) compare through the pairing.
+        """
+        pairs = self.alias_pairs[id(new)]
+        same = len(old.params) == len(new.params) and all(
+            self.names.v(old.params[i].target) == new.params[j].target for i, j in pairs.items())
+        if not same:
             self.emit(pos, "block", new.name, _bindings(old.params), _bindings(new.params),
                       "changed")
-            return
-        for x, y in zip(old.params, new.params):
-            if x.alias != y.alias:
-                self.emit(pos, "block", f"{new.name}.{y.alias}", f"{new.name}.{x.alias}",
-                          f"{new.name}.{y.alias}", "renamed")
 
     def mirrors(self):
         """A mirror that kept its name but changed source, mapping or negated outputs."""
@@ -959,7 +1039,8 @@ class _SystemDiff:
                 self.emit(pos, "rule", lab, olab, lab, "renamed")
             if ka[i] == kb[j]:
                 continue
-            if sa[i] != sb[j] or not self.parameters(pos, _nums(ka[i]), _nums(kb[j])):
+            if (sa[i] != sb[j] or _weight_written(ro, r)
+                    or not self.parameters(pos, _nums(ka[i]), _nums(kb[j]))):
                 self.emit(pos, "rule", lab, _rule_text(ro, oblk and oblk.name), text, "changed")
         used = set(pair.values())
         for i, (r, lab, blk, pos) in enumerate(ra):
@@ -997,12 +1078,13 @@ class _SystemDiff:
         c = pattern.split(".")
         n = self.names
         if c[0] == "rule":
+            label = c[1] if len(c) > 1 else ""
             if len(c) > 1:
                 c[1] = n.label.get(c[1], c[1])
             if len(c) > 2:
                 c[2] = n.v(c[2])
             if len(c) > 3:
-                c[3] = n.v(c[3])
+                c[3] = self._map_alias(label, c[3])
         elif c:
             owner = c[0]
             c[0] = n.owner.get(owner, n.v(owner))
@@ -1010,31 +1092,149 @@ class _SystemDiff:
                 c[1] = n.term.get((owner, c[1]), c[1])
         return ".".join(c)
 
-    def sequence(self, kind, old, new, key, text):
-        """Ordered lines (expect, tune): a difflib alignment of their meanings."""
-        ko = [key(x, "old") for x in old]
-        kn = [key(x, "new") for x in new]
-        def pos_b(j):  # an expect is a body item; a tune line sits in the tune item
-            item = new[j] if kind == "expect" else self.b.system.tune
-            return self._body_pos(self.b, item) + (j,)
+    def _map_alias(self, label: str, name: str) -> str:
+        """The input of an old coefficient pattern (`rule.1.y.a`) in the new names.
 
-        def pos_a(i):
-            item = old[i] if kind == "expect" else self.a.system.tune
-            return self._body_pos(self.a, item) + (i,)
+        An alias follows its rename in the block of the rules that the label
+        (a pattern itself) names, where those blocks all renamed it alike;
+        anything else is an input, or stays as written.
+        """
+        rx = pattern_regex(label)
+        got = {m[name] for lab, m in self.names.alias_of_rule.items()
+               if name in m and rx.match(lab)}
+        return got.pop() if len(got) == 1 else self.names.v(name)
 
+    def expects(self):
+        """Expect lines in order: a difflib alignment of their meanings.
+
+        Their order is meaning (a held output carries from one line to the
+        next), so a line that moved is removed and added.
+        """
+        old, new = self.a.system.expects, self.b.system.expects
+        ko = [self._expect_key(x, "old") for x in old]
+        kn = [self._expect_key(x, "new") for x in new]
         sm = difflib.SequenceMatcher(None, ko, kn, autojunk=False)
         for op, i1, i2, j1, j2 in sm.get_opcodes():
             if op == "equal":
                 continue
             both = min(i2 - i1, j2 - j1) if op == "replace" else 0
-            for k in range(both):
-                self.emit(pos_b(j1 + k), kind, f"#{j1 + k + 1}", text(old[i1 + k]),
-                          text(new[j1 + k]), "changed")
-            for j in range(j1 + both, j2):
-                self.emit(pos_b(j), kind, f"#{j + 1}", None, text(new[j]), "added")
-            for i in range(i1 + both, i2):
-                self.emit(pos_a(i), kind, f"#{i + 1}", text(old[i]), None, "removed",
-                          removed=True)
+            pairs = [(i1 + k, j1 + k) for k in range(both)]
+            self._lines("expect", old, new, pairs, range(j1 + both, j2), range(i1 + both, i2),
+                        lambda e: self._body_pos(self.b, e), lambda e: self._body_pos(self.a, e),
+                        _expect_text)
+
+    def _lines(self, kind, old, new, changed, added, removed, pos_b, pos_a, text):
+        """Report numbered lines (#1 is the first): changed pairs (old, new), added, removed.
+
+        pos_b/pos_a: a line's place in the new/old file, from the line.
+        """
+        for i, j in changed:
+            self.emit(pos_b(new[j]) + (j,), kind, f"#{j + 1}", text(old[i]), text(new[j]),
+                      "changed")
+        for j in added:
+            self.emit(pos_b(new[j]) + (j,), kind, f"#{j + 1}", None, text(new[j]), "added")
+        for i in removed:
+            self.emit(pos_a(old[i]) + (i,), kind, f"#{i + 1}", text(old[i]), None, "removed",
+                      removed=True)
+
+    def tune(self):
+        """Tune lines: identical ones pair wherever they stand, the others between them.
+
+        1. The most identical lines that keep their order (a longest common
+        subsequence) pair; 2. the other identical lines pair too (moved);
+        3. between two lines of 1, the lines left pair as changed: same
+        patterns (bounds changed), then same bounds (patterns changed), then
+        in order; the rest are added or removed. Later lines override
+        earlier ones, so a moved line is a change where it crossed a line
+        that selects a parameter it selects too, and no change elsewhere.
+        """
+        a, b = self.a.system, self.b.system
+        old = a.tune.lines if a.tune else ()
+        new = b.tune.lines if b.tune else ()
+        ko = [self._tune_key(x, "old") for x in old]
+        kn = [self._tune_key(x, "new") for x in new]
+        key = lambda i, s: (ko if s == "old" else kn)[i]
+        kept = _common_subsequence(ko, kn)
+        free_a = sorted(set(range(len(old))) - {i for i, _ in kept})
+        free_b = sorted(set(range(len(new))) - {j for _, j in kept})
+        moved = [(free_a[x], free_b[y]) for x, y in _pair_by(free_a, free_b, key)]
+        self._moves(moved, kept + moved, new)
+        moved_a, moved_b = {i for i, _ in moved}, {j for _, j in moved}
+        changed, added, removed = [], [], []
+        ends = [(-1, -1)] + kept + [(len(old), len(new))]
+        for (i0, j0), (i1, j1) in zip(ends, ends[1:]):  # the gaps between kept lines
+            gap_a = [i for i in range(i0 + 1, i1) if i not in moved_a]
+            gap_b = [j for j in range(j0 + 1, j1) if j not in moved_b]
+            pairs = _pair_steps(gap_a, gap_b, [
+                lambda i, s: key(i, s)[:2],  # patterns, fix: other bounds
+                lambda i, s: key(i, s)[1:],  # fix, bounds: other patterns
+                lambda i, s: 0])  # in order
+            changed += pairs
+            added += sorted(set(gap_b) - {j for _, j in pairs})
+            removed += sorted(set(gap_a) - {i for i, _ in pairs})
+        tune_at = lambda side: lambda line: self._body_pos(side, side.system.tune)
+        self._lines("tune", old, new, changed, added, removed, tune_at(self.b), tune_at(self.a),
+                    _tune_text)
+
+    def _moves(self, moved, pairs, new):
+        """Report the moved tune lines that now override, or no longer override, another.
+
+        moved, pairs: (old index, new index) of the moved lines and of all
+        paired ones. Two lines whose order changed matter where both select
+        a parameter and they fix or bound it differently.
+        """
+        names = [s.name for s in slots(self.b.system)]
+        selects: Dict[int, set] = {}
+
+        def selected(j) -> set:
+            if j not in selects:
+                rxs = [pattern_regex(p) for p in new[j].patterns]
+                selects[j] = {n for n in names if any(rx.match(n) for rx in rxs)}
+            return selects[j]
+
+        def effect(j):
+            return new[j].fixed, new[j].bounds
+
+        for i, j in moved:
+            crossed = [j2 for i2, j2 in pairs if (i2 - i) * (j2 - j) < 0]
+            if any(effect(j) != effect(j2) and selected(j) & selected(j2) for j2 in crossed):
+                self.emit(self._body_pos(self.b, self.b.system.tune) + (j,), "tune", f"#{j + 1}",
+                          f"#{i + 1}", _tune_text(new[j]), "moved")
+
+
+def _common_subsequence(xs: Sequence, ys: Sequence) -> List[Tuple[int, int]]:
+    """The pairs (i, j) of a longest common subsequence of xs and ys, in order.
+
+    Not difflib's alignment, which grows the longest contiguous run first
+    and so can miss lines that kept their order (a line removed from among
+    repeated ones). Among equal lengths, the earliest lines pair.
+    """
+    n, m = len(xs), len(ys)
+    after = [[0] * (m + 1) for _ in range(n + 1)]  # after[i][j]: LCS of xs[i:], ys[j:]
+    for i in range(n - 1, -1, -1):
+        for j in range(m - 1, -1, -1):
+            after[i][j] = (after[i + 1][j + 1] + 1 if xs[i] == ys[j]
+                           else max(after[i + 1][j], after[i][j + 1]))
+    out, i, j = [], 0, 0
+    while i < n and j < m:
+        if xs[i] == ys[j]:
+            out.append((i, j))
+            i, j = i + 1, j + 1
+        elif after[i + 1][j] >= after[i][j + 1]:
+            i += 1
+        else:
+            j += 1
+    return out
+
+
+def _pair_steps(old: Sequence[int], new: Sequence[int], keys) -> List[Tuple[int, int]]:
+    """Pair the items old and new (indices) by each key in turn: [(old, new)]."""
+    pairs: List[Tuple[int, int]] = []
+    for key in keys:
+        free_a = [i for i in old if i not in {x for x, _ in pairs}]
+        free_b = [j for j in new if j not in {y for _, y in pairs}]
+        pairs += [(free_a[x], free_b[y]) for x, y in _pair_by(free_a, free_b, key)]
+    return pairs
 
 
 # ================================================================ files

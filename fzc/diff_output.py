@@ -23,6 +23,8 @@ def _line(c: Change, retuned: Sequence[Change] = ()) -> List[str]:
         return [f"  renamed {c.kind} {c.old} -> {c.new}{nums}"]
     if c.action == "merged":
         return [f"  merged {c.kind} {c.old} into {c.new}"]
+    if c.action == "moved":  # a tune line: old is its old place, new its text
+        return [f"  moved {c.kind} {c.old} -> {c.what}: {c.new}"]
     if c.action == "added":
         return [f"  {head}: {c.new}"]
     if c.action == "removed":

@@ -2,6 +2,7 @@
 
 import dataclasses
 import random
+import re
 import shlex
 import shutil
 import subprocess
@@ -856,6 +857,20 @@ def test_adding_a_weight_is_a_structure_change():
                                     "if x is hi then y = 1 with 0.5", "changed")]
 
 
+def test_a_weight_of_1_is_no_weight():
+    one = UNLABELLED.replace("then y = 1", "then y = 1 with 1")
+    assert rows(UNLABELLED, one) == []
+    assert rows(one, UNLABELLED) == []
+    # a written 1 is a parameter: retuning it is a parameter change
+    assert rows(one, one.replace("with 1", "with 0.5")) == [
+        ("parameter", "rule.2.weight", "1", "0.5", "changed")]
+    # with another number changed, only that number is reported
+    assert rows(UNLABELLED, one.replace("y = 0.5", "y = 0.25")) == [
+        ("parameter", "rule.3.y", "0.5", "0.25", "changed")]
+    assert rows(UNLABELLED.replace("then y = 1", "then y = 1 with 0.5"), one) == [
+        ("parameter", "rule.2.weight", "0.5", "1", "changed")]
+
+
 def test_rule_added_and_removed():
     b = edit(("  block right", "  rule 9: if D1 is very reaching then alpha1 = 0.7\n  block right"))
     assert rows(BASE, b) == [
@@ -879,7 +894,58 @@ def test_inserting_an_unlabelled_rule_relabels_the_ones_after_it():
 def test_alias_rename_renames_no_rule():
     b = edit(("(x1 = L1, x2 = L2)", "(y1 = L1, x2 = L2)"), ("x1 is near", "y1 is near"),
              ("mirror right(x1 = L2", "mirror right(y1 = L2"))
-    assert rows(BASE, b) == [("block", "right.y1", "right.x1", "right.y1", "renamed")]
+    assert rows(BASE, b) == []
+
+
+LEAD = """\
+system s: tsk 1
+  domain d in [0, 10]
+    near = gauss(0, 3)
+    far = gauss(10, 3)
+  input D1, Dn, L1, Ln: d
+  output y in [-10, 10]
+  block lead(a = D1, b = Dn)
+    rule 1: if a is near and b is far then y = 1 + 2*a - b
+    rule 2: if a is far then y = 3*b
+  block trail = mirror lead(a = L1, b = Ln), negate y
+  tune
+    rule.1.y.a in [-5, 5]
+    rule.*.y.b in [-5, 5]
+"""
+
+
+def lead(*pairs):
+    """LEAD with whole words replaced: ("a", "p") renames the alias a everywhere."""
+    text = LEAD
+    for old, new in pairs:
+        text = re.sub(rf"\b{old}\b", new, text)
+    return text
+
+
+def test_alias_names_do_not_count_in_blocks_mirrors_and_tune(tmp_path):
+    renamed = lead(("a", "p"), ("b", "q"))
+    assert rows(LEAD, renamed) == []
+    # a shift (b -> c, a -> b) and a reordered header are no change either
+    assert rows(LEAD, lead(("b", "c"), ("a", "b"))) == []
+    assert rows(LEAD, LEAD.replace("(a = D1, b = Dn)", "(b = Dn, a = D1)")) == []
+    text, code = main_diff(write(tmp_path, "old.fz", LEAD), write(tmp_path, "new.fz", renamed))
+    assert (text.splitlines()[2:], code) == (["(no semantic change)"], 0)
+
+
+def test_alias_rebound_to_another_input_is_still_a_change():
+    rebound = lead(("a", "p")).replace("p = D1", "p = L1")
+    assert rows(LEAD, rebound) == [
+        ("block", "lead", "(a = D1, b = Dn)", "(p = L1, b = Dn)", "changed")]
+    # the names kept, the inputs swapped: the header changed, not the rules
+    swapped = LEAD.replace("(a = D1, b = Dn)", "(a = Dn, b = D1)")
+    assert rows(LEAD, swapped) == [
+        ("block", "lead", "(a = D1, b = Dn)", "(a = Dn, b = D1)", "changed")]
+    # the names swapped in the header only: the rules read other inputs
+    names = LEAD.replace("(a = D1, b = Dn)", "(b = D1, a = Dn)")
+    assert [r[:2] + r[4:] for r in rows(LEAD, names)] == [("block", "lead", "changed")]
+    # a mirror that binds a renamed alias to another input
+    moved = lead(("a", "p")).replace("(p = L1", "(p = D1")
+    assert [r[:2] + r[4:] for r in rows(LEAD, moved)] == [("block", "trail", "changed")]
 
 
 def test_alias_rebinding_changes_a_block_rule():
@@ -928,6 +994,65 @@ def test_tune_lines():
         ("tune", "#4", "fix dist.near.*", "fix dist.far.*", "changed"),
         ("tune", "#5", None, "dist.near.* in range", "added"),
     ]
+
+
+TUNE = """\
+system s: tsk 0
+  input x in [0, 1]
+    lo = gauss(0, 0.5)
+    hi = gauss(1, 0.5)
+  output y in [0, 1]
+  rule 1: if x is lo then y = 0.2
+  rule 2: if x is hi then y = 0.8 with 0.5
+  tune
+    x.*.center in range
+    x.*.width in [5%, 60%] of range
+    rule.*.y in [0, 1]
+    rule.*.weight
+    fix x.lo.*
+"""
+
+
+def tune_lines(*lines):
+    return TUNE.split("  tune\n")[0] + "  tune\n" + "".join(f"    {l}\n" for l in lines)
+
+
+TUNE_LINES = ["x.*.center in range", "x.*.width in [5%, 60%] of range", "rule.*.y in [0, 1]",
+              "rule.*.weight", "fix x.lo.*"]
+
+
+def test_tune_line_removed_from_the_middle_is_one_removal():
+    for k, line in enumerate(TUNE_LINES):
+        b = tune_lines(*(TUNE_LINES[:k] + TUNE_LINES[k + 1:]))
+        assert rows(TUNE, b) == [("tune", f"#{k + 1}", line, None, "removed")]
+        assert rows(b, TUNE) == [("tune", f"#{k + 1}", None, line, "added")]
+
+
+def test_tune_lines_pair_by_content_before_position():
+    # a line removed before one whose bounds changed: the edit pairs with its old line
+    b = tune_lines(TUNE_LINES[0], "rule.*.y in [0, 0.9]", *TUNE_LINES[3:])
+    assert rows(TUNE, b) == [
+        ("tune", "#2", "rule.*.y in [0, 1]", "rule.*.y in [0, 0.9]", "changed"),
+        ("tune", "#2", "x.*.width in [5%, 60%] of range", None, "removed")]
+    # repeated lines: one of them removed is one removal
+    rep = tune_lines("fix x.lo.*", "rule.*.y in [0, 1]", "fix x.lo.*", "rule.*.y in [0, 1]")
+    gone = tune_lines("fix x.lo.*", "fix x.lo.*", "rule.*.y in [0, 1]")
+    assert rows(rep, gone) == [("tune", "#2", "rule.*.y in [0, 1]", None, "removed")]
+
+
+def test_moved_tune_line_is_a_change_only_where_order_is_meaning():
+    # x.*.center and rule.*.y select different parameters: their order is no meaning
+    swapped = tune_lines(TUNE_LINES[2], *TUNE_LINES[:2], *TUNE_LINES[3:])
+    assert rows(TUNE, swapped) == []
+    # `fix x.lo.*` last overrides the lines before it; first, they override it
+    first = tune_lines(TUNE_LINES[4], *TUNE_LINES[:4])
+    assert rows(TUNE, first) == [("tune", "#1", "#5", "fix x.lo.*", "moved")]
+    assert render(diff(TUNE, first), "a", "b").splitlines()[2:] == [
+        "system s:", "  moved tune #5 -> #1: fix x.lo.*"]
+    # two lines that bound x.lo.center alike: their order is no meaning either
+    alike = tune_lines("x.*.center in range", "x.lo.center in range", "rule.*.y in [0, 1]")
+    assert rows(alike, tune_lines("x.lo.center in range", "x.*.center in range",
+                                  "rule.*.y in [0, 1]")) == []
 
 
 def test_tune_pattern_follows_a_rule_relabel():
