@@ -405,3 +405,25 @@ def test_a_robot_going_round_does_not_turn_in_across_a_waiting_neighbour():
     assert res.all_arrived and res.arrival_spread <= 1.0
     assert max(r.blocked for r in res.robots) < 50
     assert sum(r.robot_contacts for r in res.robots) == 0
+
+
+def test_a_robot_beside_its_lane_near_its_hold_point_turns_for_the_point():
+    """Within a step of its hold point a robot moves only facing the point within
+    FACE_TOL, but it steered for the pursuit point on its lane. Beside its lane (here
+    0.6 m, a step of 1.5 m at dt = 1) that point lay 5 deg from the hold point as it
+    saw them: it stood facing the one, waiting to face the other, until lane_wait sent
+    the team in 300 steps later. It turns for the hold point now."""
+    from fzc.sim.stack import OPTIONS
+
+    w = parse_world("[world]\nsize = [100, 100]\ndt = 1.0\n[[obstacle]]\ntype = \"segment\"\n"
+                    "a = [40, 0]\nb = [40, 70]\n[scenario]\ntarget = [80, 80]\n"
+                    "approach = \"lanes\"\nlane_hold = 9\nstarts = [[10, 10, 0], [10, 30, 0]]\n",
+                    "w.toml")
+    res = run_episode(w, Controllers.from_dir(RULES / "trained"), Options(**OPTIONS["fzc"]),
+                      record=True)
+    assert res.all_arrived and res.arrival_spread <= 1.0
+    assert res.completion_step < 150  # 404 while it stood
+    for r in res.robots:  # nobody stands still for long, bar the wait for the last one
+        still = np.all(np.diff(r.trajectory[:, :3], axis=0) == 0.0, axis=1)
+        runs = np.diff(np.flatnonzero(np.diff(np.r_[0, still.astype(int), 0])))[::2]
+        assert runs.max(initial=0) < 60

@@ -634,6 +634,19 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                     s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i], inb[i],
                                       waiting[i], released, arrive - t, w.lane_hold, hold_edge,
                                       tx, ty, w.d_miss, w.v0, w.dt, w.max_turn, bumped)
+                if s_h == 0.0 and inb[i] and not waiting[i] and not released:
+                    # in its lane within a step of its hold point, it moves only facing the
+                    # point (FACE_TOL), but it steers for the pursuit point, which a robot
+                    # beside its lane sees degrees away: it would stand facing that for
+                    # ever. It turns for the hold point itself (on its lane the two agree).
+                    hx, hy = _hold_point(tx, ty, phi[i], w.lane_hold)
+                    hb, gap = robots.bearing(X[i], Y[i], H[i], hx, hy)
+                    if gap <= spd[i] * w.dt:
+                        turn[i] = hb
+                        s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i],
+                                          inb[i], waiting[i], released, arrive - t, w.lane_hold,
+                                          hold_edge, tx, ty, w.d_miss, w.v0, w.dt, w.max_turn,
+                                          bumped)
                 spd[i] = s_h
         # 5. move and arrive
         any_left = False
