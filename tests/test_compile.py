@@ -10,6 +10,8 @@ import sys
 import textwrap
 import threading
 
+import re
+
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -82,6 +84,32 @@ def test_wrong_shapes_are_fzerrors(flc2):
         k.with_params(np.zeros(3))
     with pytest.raises(FzError):
         k.with_params({"flc2.no.such": 1.0})
+
+
+def test_what_is_not_real_numbers_is_an_fzerror_not_nan(flc2):
+    """numpy turns None into NaN, drops an imaginary part and refuses ragged lists
+    deep inside; a kernel says what is wrong instead (and a read-only vector, from
+    np.frombuffer, is taken, not refused by call_nb's signature)."""
+    m, k = flc2
+    x = np.array([40, 400, 1.4, 0.6, -360.0])
+    ro = np.frombuffer(x.tobytes())
+    assert not ro.flags.writeable and np.array_equal(k(ro), k(x))
+    assert np.array_equal(k.batch(ro[None]), k.batch(x[None]))
+    for kern in (k, m.compile(backend="reference")):
+        for bad, message in (([], "got shape (0,)"), (None, "not None"), (1.0, "got shape ()"),
+                             (["a"] * 5, "not text"), (x + 1j, "not complex numbers"),
+                             ((v for v in x), "not objects"), ([1, 2, None, 4, 5], "not objects")):
+            with pytest.raises(FzError, match=re.escape(message)):
+                kern(bad)
+        for bad in ([[1, 2, 3, 4, 5], [3]], [[None] * 5]):
+            with pytest.raises(FzError, match="inputs must be"):
+                kern.batch(bad)
+    with pytest.raises(FzError, match="the value of 'rule.1.alpha1' must be real numbers"):
+        k.with_params({"rule.1.alpha1": "x"})
+    with pytest.raises(FzError, match="must be one number"):
+        k.with_params({"rule.1.alpha1": [1, 2]})
+    with pytest.raises(FzError, match="the parameters must be real numbers"):
+        k(x, theta=[None] * len(k.theta))
 
 
 def test_single_batch_serial_and_parallel_agree(flc2):

@@ -28,7 +28,9 @@ class ReferenceKernel:
         self._state = self._ref.initial_state()
 
     def __call__(self, x):
-        x = np.asarray(x, dtype=float)
+        from .kernel import _numbers
+
+        x = _numbers(x, float, self.system.name)
         if x.shape != (len(self.inputs),):
             raise FzError(f"{self.system.name}: expected {len(self.inputs)} inputs "
                           f"({', '.join(self.inputs)}), got shape {x.shape}")
@@ -44,7 +46,9 @@ class ReferenceKernel:
         return self._ref.firing(self._rows(X))
 
     def _rows(self, X):
-        X = np.asarray(X, dtype=float)
+        from .kernel import _numbers
+
+        X = _numbers(X, float, self.system.name)
         if X.ndim != 2 or X.shape[1] != len(self.inputs):
             raise FzError(f"{self.system.name}: expected an (N, {len(self.inputs)}) array, "
                           f"got shape {X.shape}")

@@ -34,6 +34,23 @@ _ndarray, _empty = np.ndarray, np.empty
 _loaded = {}  # path -> module
 
 
+def _numbers(x, dtype, system: str, what: str = "inputs") -> np.ndarray:
+    """x as a C-contiguous, writable array of dtype, its shape as given (a number
+    stays 0-d); FzError for what is not real numbers (None, text, complex, ragged
+    lists), which numpy would otherwise turn into NaN, truncate or refuse deep down."""
+    try:
+        raw = np.asarray(x)
+    except (TypeError, ValueError) as e:
+        raise FzError(f"{system}: the {what} must be an array of numbers ({e})") from None
+    if raw.dtype.kind not in "biuf":
+        shown = "None" if x is None else {"U": "text", "S": "bytes", "c": "complex numbers",
+                                          "O": "objects (None, text or a generator)"
+                                          }.get(raw.dtype.kind, f"{raw.dtype} values")
+        raise FzError(f"{system}: the {what} must be real numbers, not {shown}")
+    a = np.asarray(raw, dtype=dtype, order="C")
+    return a if a.flags.writeable else a.copy()  # the kernels take writable arrays
+
+
 def cache_dir() -> Path:
     d = os.environ.get("FZC_CACHE_DIR")
     return Path(d) if d else Path.home() / ".cache" / "fzc" / "kernels"
@@ -168,9 +185,13 @@ class Kernel:
                 full = k if k in index else f"{self.system}.{k}"
                 if full not in index:
                     raise FzError(f"{self.system}: no parameter named '{k}'")
-                v[index[full]] = float(x)
+                val = _numbers(x, float, self.system, f"value of '{k}'")
+                if val.shape != ():
+                    raise FzError(f"{self.system}: the value of '{k}' must be one number, "
+                                  f"got shape {val.shape}")
+                v[index[full]] = val
             theta = v
-        v = np.ascontiguousarray(theta, dtype=self.dtype)
+        v = _numbers(theta, self.dtype, self.system, "parameters")
         if v.shape != (len(self.param_names),):
             raise FzError(f"{self.system}: expected {len(self.param_names)} parameters, "
                           f"got shape {v.shape}")
@@ -200,7 +221,7 @@ class Kernel:
             try:
                 if call(x, S, out):
                     return out
-            except TypeError:  # not a C-contiguous 1-D array of the kernel's dtype
+            except (TypeError, ValueError):  # not a C-contiguous 1-D array of the dtype
                 pass
         return self._call_slow(x, theta)
 
@@ -223,7 +244,7 @@ class Kernel:
         return mod.call_nb
 
     def _call_slow(self, x, theta) -> np.ndarray:
-        x = np.ascontiguousarray(x, dtype=self.dtype)
+        x = _numbers(x, self.dtype, self.system)
         if x.shape != self._xshape:
             raise FzError(f"{self.system}: expected {self._n_in} inputs "
                           f"({', '.join(self.inputs)}), got shape {x.shape}")
@@ -236,7 +257,7 @@ class Kernel:
         return out
 
     def _rows(self, X) -> np.ndarray:
-        X = np.ascontiguousarray(X, dtype=self.dtype)
+        X = _numbers(X, self.dtype, self.system)
         if X.ndim != 2 or X.shape[1] != self._n_in:
             raise FzError(f"{self.system}: expected an (N, {self._n_in}) array, "
                           f"got shape {X.shape}")
@@ -267,7 +288,7 @@ class Kernel:
 
     def _prepared(self, Theta):
         """Theta (P, n_params) checked, and the aux of every row."""
-        T = np.ascontiguousarray(Theta, dtype=self.dtype)
+        T = _numbers(Theta, self.dtype, self.system, "parameters")
         if T.ndim != 2 or T.shape[1] != len(self.param_names):
             raise FzError(f"{self.system}: expected a (P, {len(self.param_names)}) array of "
                           f"parameter vectors, got shape {T.shape}")
@@ -330,7 +351,7 @@ class HoldKernel(Kernel):
         self._state = self.aux[self._hold_aux].copy()
 
     def __call__(self, x, theta=None) -> np.ndarray:
-        x = np.ascontiguousarray(x, dtype=self.dtype)
+        x = _numbers(x, self.dtype, self.system)
         if x.shape != self._xshape:
             raise FzError(f"{self.system}: expected {self._n_in} inputs "
                           f"({', '.join(self.inputs)}), got shape {x.shape}")
