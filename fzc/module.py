@@ -62,10 +62,33 @@ class Module:
                 yield p
 
     def write_back(self, values: Mapping[str, float]) -> str:
-        """The source text with the named parameters set; all else byte-identical."""
+        """The source text with the named parameters set; all else byte-identical.
+
+        FzError for a value that is not a number, or values that give a file
+        fzc refuses (a NaN constant, a weight above 1): the text it returns
+        always loads."""
+        if not isinstance(values, Mapping):
+            raise FzError(f"write_back takes {{parameter name: value}}, not "
+                          f"{type(values).__name__}")
         t = self.table()
-        changes = [(t.params[t.index(k)].num, v) for k, v in values.items()]
-        return splice(self.text, changes)
+        changes = []
+        for k, v in values.items():
+            p = t.params[t.index(k)]
+            try:
+                if isinstance(v, (str, bytes)):
+                    raise TypeError
+                x = float(v)
+            except (TypeError, ValueError):
+                raise FzError(f"parameter '{k}': {v!r} is not a number") from None
+            changes.append((p.num, x))
+        text = splice(self.text, changes)
+        try:
+            Module(text, self.path)
+        except FzError as e:
+            d = e.diagnostics[0]
+            raise FzError(f"the values given make a file fzc refuses: {d.message}"
+                          + (f" (line {d.line})" if d.line else "")) from None
+        return text
 
     # ------------------------------------------------------------ evaluation
     def compile(self, system: Optional[str] = None, **options):

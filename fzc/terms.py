@@ -245,13 +245,13 @@ def _fn(name):
 @_fn("gauss")
 def _gauss(x, c, w):
     """exp(-(x - c)^2 / w^2): the paper's Gaussian."""
-    return _at_centre(x, c, w, np.exp(-np.square(x - c) / (w * w)))
+    return _at_centre(x, c, w, np.exp(-np.square((x - c) / w)))  # scaled: no under/overflow
 
 
 @_fn("gaussian")
 def _gaussian(x, m, sd):
     """exp(-(x - m)^2 / (2 sd^2)) (fuzzylite Gaussian)."""
-    return _at_centre(x, m, sd, np.exp(-np.square(x - m) / (2.0 * sd * sd)))
+    return _at_centre(x, m, sd, np.exp(-0.5 * np.square((x - m) / sd)))
 
 
 @_fn("gaussian_product")

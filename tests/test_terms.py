@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+import fzc
 from fzc import terms
 
 NAN = math.nan
@@ -120,6 +121,27 @@ def test_nan_in_nan_out(kind):
     y = mu(kind, x, *_some_args(kind))
     assert np.isnan(y[0]) and np.isnan(y[2])
     assert not np.isnan(y[1]) and not np.isnan(y[3])
+
+
+def test_nan_in_nan_out_at_degenerate_parameters():
+    """A bell of slope 0 is 1/2 everywhere, a NaN input still NaN (NaN ** 0 is 1)."""
+    t = ("system s: tsk 0\n  input x in [0, 1]\n    b = bell(0.5, 0.2, 0)\n  output y\n"
+         "    clip: no\n  rule: if x is b then y = 1\n  rule: if not x is b then y = 0\n")
+    m = fzc.load_text(t)
+    for k in (m.compile(), m.compile(backend="reference")):
+        assert np.isnan(k([NAN])[0]) and k([0.9])[0] == 0.5
+    assert np.isnan(mu("bell", np.array([NAN]), 0.5, 0.2, 0.0)[0])
+
+
+def test_gaussians_are_scaled_not_squared_first():
+    """exp(-((x - c) / w)^2), not exp(-(x - c)^2 / w^2): the squares under- and
+    overflow at scales a range may have (1e-200 or 1e200 m) while the ratio does not."""
+    for scale in (1e-200, 1e-160, 1.0, 1e100, 1e200):
+        x = np.array([0.0, 1.0, 2.0]) * scale
+        np.testing.assert_allclose(mu("gauss", x, 0.0, scale), np.exp(-np.array([0, 1, 4.0])),
+                                   rtol=1e-14)
+        np.testing.assert_allclose(mu("gaussian", x, 0.0, scale),
+                                   np.exp(-0.5 * np.array([0, 1, 4.0])), rtol=1e-14)
 
 
 def test_shapes_and_scalars():

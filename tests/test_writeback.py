@@ -97,3 +97,25 @@ def test_any_values_write_back_and_read_back(values):
 def test_format_number_examples():
     assert [format_number(x) for x in (60.0, 0.1, -2.5, 1e-7, 1e16, math.nan, -math.inf)] == [
         "60", "0.1", "-2.5", "1e-7", "1e16", "nan", "-inf"]
+
+
+def test_write_back_refuses_what_would_not_load():
+    """Module.write_back's text always loads: a value that is not a number, or one
+    that makes a file fzc refuses (a NaN constant, a weight above 1), is an FzError."""
+    import fzc
+    from fzc.errors import FzError
+
+    m = fzc.load(RULES / "flc2.fz")
+    ok = m.write_back({"flc2.rule.1.alpha1": 0.9})
+    assert "alpha1" in ok and fzc.load_text(ok).systems  # it loads
+    for values, message in (({"flc2.rule.1.alpha1": math.nan}, "finite number, not nan"),
+                            ({"flc2.rule.1.alpha1": math.inf}, "finite number, not inf"),
+                            ({"flc2.rule.1.alpha1": "0.9"}, "'0.9' is not a number"),
+                            ({"flc2.rule.1.alpha1": None}, "None is not a number"),
+                            ([("flc2.rule.1.alpha1", 0.9)], "not list")):
+        with pytest.raises(FzError, match=message):
+            m.write_back(values)
+    w = fzc.load_text("system s: tsk 0\n  input x in [0, 1]\n    a = ramp(0, 1)\n  output y\n"
+                      "  rule 1: if x is a then y = 1 with 0.5\n  tune\n    rule.1.weight in [0, 1]\n")
+    with pytest.raises(FzError, match="weight must be in"):
+        w.write_back({"s.rule.1.weight": 2.0})

@@ -260,8 +260,8 @@ def plain_membership(kind: str, b: Body, x: str, P: Sequence[str]) -> str:
                 f"(({x} - {a}) / ({p} - {a}) if {x} < {p} else ({d} - {x}) / ({d} - {q}))))")
     if kind == "bell":
         m, w, s = P
-        return _at_centre(b, x, m, w, f"{c(1.0)} / ({c(1.0)} + abs(({x} - {m}) / {w}) ** "
-                                      f"({c(2.0)} * {s}))")
+        return _nan_in(b, x, _at_centre(b, x, m, w, f"{c(1.0)} / ({c(1.0)} + abs(({x} - {m}) / "
+                                                    f"{w}) ** ({c(2.0)} * {s}))"))
     if kind == "ramp":
         s, e = P
         up = f"({c(0.0)} if {x} <= {s} else ({c(1.0)} if {x} >= {e} else ({x} - {s}) / ({e} - {s})))"
