@@ -44,6 +44,10 @@ class _LazyGroup(click.Group):
         return super().get_command(ctx, name)
 
 
+def _count(n: int, word: str) -> str:
+    return f"{n} {word}{'s' * (n != 1)}"
+
+
 @click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="fzc")
 def main():
@@ -211,7 +215,7 @@ def eval_(file, system_name, input_path):
         if not row or all(not c.strip() for c in row):
             continue
         if len(row) != len(header):
-            raise FzError(Diagnostic(f"row has {len(row)} fields, header has {len(header)}",
+            raise FzError(Diagnostic(f"row has {_count(len(row), 'field')}, header has {len(header)}",
                                      src, ln))
         vals = []
         for c in cols:

@@ -56,7 +56,10 @@ class Module:
         return self._table
 
     def parameters(self, system: Optional[str] = None) -> Iterator[Param]:
-        """Every parameter (tunable or fixed) in source order, all systems or one."""
+        """Every parameter (tunable or fixed) in source order, all systems or one
+        (FzError for a system the file does not have, as compile gives)."""
+        if system is not None:
+            self.system(system)  # a misspelt name is an error, not an empty list
         for p in self.table():
             if system is None or p.system == system:
                 yield p

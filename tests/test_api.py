@@ -18,6 +18,9 @@ def test_load_and_parameters():
     p = ps[0]
     assert p.name == "flc2.D1.r1.center" and p.bounds == (0.0, 500.0)
     assert p.value == 50.0
+    assert len(list(m.parameters("flc2"))) == 120
+    with pytest.raises(FzError, match="has no system 'flc3'"):
+        list(m.parameters("flc3"))  # a misspelt system is an error, as compile gives
 
 
 def test_write_back_changes_one_line_and_reloads():

@@ -151,7 +151,7 @@ def test_lint_refuses_nonsense_options(opt):
     ("x\n1_0\n", 2, "'1_0' in column x is not a number"),
     ("x\n2\n\u0661\n", 3, "'\u0661' in column x is not a number"),  # float() reads it as 1
     ("x,z\n1,2\n3,4,5\n", 3, "row has 3 fields, header has 2"),
-    ("x,z\n1\n", 2, "row has 1 fields, header has 2"),
+    ("x,z\n1\n", 2, "row has 1 field, header has 2"),
     ("x,x\n1,2\n", 1, "the CSV header names column(s) x more than once"),
 ])
 def test_eval_csv_mistakes_are_located(tmp_path, csv, line, message):
