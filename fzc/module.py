@@ -94,11 +94,14 @@ class Module:
         return text
 
     # ------------------------------------------------------------ evaluation
-    def compile(self, system: Optional[str] = None, **options):
-        """A callable kernel for one system: k(x), k.batch(X), .inputs, .outputs."""
+    def compile(self, system: Optional[str] = None, backend: str = "numba",
+                dtype="float64"):
+        """A callable kernel for one system: k(x), k.batch(X), .inputs, .outputs.
+        backend: "numba" or "reference" (the reference evaluator, float64);
+        dtype: "float64" or "float32" (numba)."""
         from .compile import kernel_for
 
-        return kernel_for(self, self.system(system), **options)
+        return kernel_for(self, self.system(system), backend=backend, dtype=dtype)
 
     def __repr__(self):
         return f"<fzc.Module {self.path} systems={[s.name for s in self.systems]}>"
