@@ -77,14 +77,19 @@ def _check_outputs(rules_file, worlds, rdir, role, out, checkpoint, front_dir) -
         d = Path(front_dir)
         if d.exists() and not d.is_dir():
             raise FzError(Diagnostic("--front names a file, not a folder", front_dir))
-        # the front's files are written, and older solutions removed
         ours = re.compile(r"solution-[0-9]{3}.*\.fz|front\.csv|front\.png")
+
+        def in_front(f) -> bool:
+            """f is named as a file of the front in d: written, or (an older solution)
+            removed, after the run."""
+            return bool(ours.fullmatch(Path(f).name)) and same_file(Path(f).parent, d)
+
         for f in inputs:
-            if ours.fullmatch(Path(f).name) and same_file(Path(f).parent, d):
+            if in_front(f):
                 raise FzError(Diagnostic(f"--front would replace or remove the input file {f}",
                                          str(f)))
         for what, f in writes:
-            if ours.fullmatch(Path(f).name) and same_file(Path(f).parent, d):
+            if in_front(f):
                 raise FzError(Diagnostic(
                     f"{what} is named like a file of the front in {d} (front.csv, front.png, "
                     f"solution-NNN.fz), which would replace or remove it", str(f)))
