@@ -28,7 +28,7 @@ FUNCTIONS = {
     "fmod": (2, 2), "mod": (2, 2),
     "logical_and": (2, 2), "logical_or": (2, 2), "logical_not": (1, 1),
 }
-_LABEL = re.compile(r"[A-Za-z_][A-Za-z0-9_]*|[0-9]+")
+LABEL = re.compile(r"[A-Za-z_][A-Za-z0-9_]*|[0-9]+")  # what a rule label may be
 
 
 @dataclass
@@ -301,7 +301,7 @@ class Labels:
         ctx = self.ctx
         explicit = rule.label is not None
         label = rule.label if explicit else str(position)
-        if explicit and not _LABEL.fullmatch(label):
+        if explicit and not LABEL.fullmatch(label):
             ctx.error(f"a rule label is a name or a whole number, not '{label}'", rule.label_span,
                       hint="labels are part of parameter names (rule.LABEL.OUTPUT)")
         old = self.seen.get(label)

@@ -19,11 +19,11 @@ the output, `Power is LOW`: that degree itself (docs/semantics.md,
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Set, Tuple
 
 from .. import ir
+from ..check_rules import LABEL
 from ..numbers import format_number
 from . import model as m
 from .model import Pos
@@ -313,9 +313,8 @@ class RuleConverter:
         labels of the system (a rule without one is labelled by its position)."""
         rules = [r for b in self.eng.blocks for r in b.rules]
         final = [r.label or str(k) for k, r in enumerate(rules, start=1)]
-        good = re.compile(r"[A-Za-z_][A-Za-z0-9_]*|[0-9]+")  # check_rules' _LABEL
         if any(r.label for r in rules):
-            if len(set(final)) == len(final) and all(good.fullmatch(x) for x in final):
+            if len(set(final)) == len(final) and all(LABEL.fullmatch(x) for x in final):
                 self.plan = {k: x for k, x in enumerate(final, start=1) if x != str(k)}
             else:
                 first = next(r for r in rules if r.label)
