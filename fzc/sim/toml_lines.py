@@ -237,8 +237,8 @@ def _string_end(text: str, pos: int) -> int:
             continue
         if text.startswith(delim, pos):
             end = pos + len(delim)
-            while end < n and text[end] == q and end - pos < len(delim) + 2:
-                end += 1  # up to two quotes of the content may touch the delimiter
+            while len(delim) == 3 and end < n and text[end] == q and end - pos < 5:
+                end += 1  # up to two quotes of the content may touch a closing """
             return end
         if len(delim) == 1 and ch == "\n":
             return pos  # an unterminated one-line string ends with its line
@@ -268,10 +268,7 @@ def _line_delta(ln: str, quote: str) -> Tuple[int, str]:
             if ln.startswith(ch * 3, i):
                 quote, i = ch * 3, i + 3
                 continue
-            j = i + 1
-            while j < n and ln[j] != ch:
-                j += 2 if ch == '"' and ln[j] == "\\" else 1
-            i = j + 1
+            i = _string_end(ln, i)
             continue
         if ch == "#":
             break
