@@ -336,3 +336,65 @@ def test_a_named_condition_inline_in_a_block_with_its_own_and_is_refused():
     out = interop.export_text(BLOCK_NORM_LET, "fll", lossy=True).text
     assert "conjunction: AlgebraicProduct" in out and "rule: if C" not in out
     assert out.count("  rule: ") == 1
+
+
+POINT_SETS = """\
+system P: tsk 0
+  defuzzify: weighted_sum
+  input v in [0, 10]
+    a = gauss(3, 0)
+    b = gaussian(3, 0)
+    c = bell(3, 0, 2)
+    d = discrete(6, 0.2, 1, 0, 3, 1, 8, 0.5)
+  output p in [0, 1]
+    default: 0
+  output q in [0, 1]
+    default: 0
+  output r in [0, 1]
+    default: 0
+  output s in [0, 1]
+    default: 0
+  rule 1: if v is a then p = 1
+  rule 2: if v is b then q = 1
+  rule 3: if v is c then r = 1
+  rule 4: if v is d then s = 1
+"""
+
+
+def test_zero_width_sets_and_unsorted_points_mean_in_fuzzylite_what_they_mean_in_fz():
+    # a Gaussian or bell of width 0 is 1 at its centre only (fuzzylite's own would
+    # be 0/0 there); discrete points are read sorted by x (fuzzylite's as written)
+    fll = interop.export_text(POINT_SETS, "fll", "p.fz").text
+    assert fll.count("Rectangle 3 3") == 3 and "Discrete 1 0 3 1 6 0.2 8 0.5" in fll
+    X = np.array([[3.0], [2.9], [0.0], [2.0], [4.0], [7.0]])
+    _same(POINT_SETS, interop.import_text(fll, "p.fll").text, X)
+    fl = pytest.importorskip("fuzzylite")
+    eng = fl.FllImporter().from_string(fll)
+    eng.input_variables[0].value = X[:, 0]
+    eng.process()
+    got = np.column_stack([v.value for v in eng.output_variables])
+    np.testing.assert_allclose(got, fzc.load_text(POINT_SETS).compile().batch(X), atol=1e-12)
+
+
+def test_an_unsorted_discrete_import_is_warned_of():
+    fll = interop.export_text(POINT_SETS, "fll", "p.fz").text
+    fll = fll.replace("Discrete 1 0 3 1 6 0.2 8 0.5", "Discrete 6 0.2 1 0 3 1 8 0.5")
+    out = interop.import_text(fll, "p.fll")
+    w = [d for d in out.warnings if "not sorted by x" in d.message]
+    assert len(w) == 1 and "'d'" in w[0].message
+    assert not any("not sorted" in d.message
+                   for d in interop.import_text(fll.replace("6 0.2 1 0 3 1", "1 0 3 1 6 0.2"),
+                                                "p.fll").warnings)
+
+
+def test_an_input_named_x_beside_a_formula_term_cannot_go_to_fll():
+    text = ("system xs: tsk 0\n  input x in [0, 10]\n    f = formula(x/10)\n"
+            "  output y in [0, 1]\n    default: 0\n  rule 1: if x is f then y = 1\n")
+    for fmt in ("fll", "fis"):
+        with pytest.raises(FzError) as e:
+            interop.export_text(text, fmt, "xs.fz")
+        d = e.value.diagnostics[0]
+        assert (d.line, d.col) == (2, 9) and f"kept by {fmt.upper()}'s Function terms" in d.message
+    # without a formula term the name is fine
+    plain = text.replace("formula(x/10)", "ramp(0, 10)")
+    assert "InputVariable: x" in interop.export_text(plain, "fll", "xs.fz").text

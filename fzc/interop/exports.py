@@ -65,6 +65,17 @@ def check_identifiers(eng: m.Engine, fmt: str, reserved=frozenset(), upper=False
     return bad
 
 
+def _function_x(eng: m.Engine, fmt: str) -> List[Tuple[str, Optional[ir.Span]]]:
+    """fuzzylite's Function terms keep the name `x` for their own variable: an engine
+    with one may not have a variable named x (pyfuzzylite refuses to run it)."""
+    if not any(t.kind == "Function" for v in eng.inputs + eng.outputs for t in v.terms):
+        return []
+    return [(f"the variable name 'x' is kept by {fmt}'s Function terms (a formula term "
+             f"reads its own input as x), so an engine with one cannot name a variable x",
+             _name_span(v.origin, v.name))
+            for v in eng.inputs + eng.outputs if v.name == "x"]
+
+
 def describe(eng: m.Engine, system, text: str, path: str) -> None:
     """Engine and rule block descriptions from the comments import writes for
     them: the comment line right below `system`, the one right above `block`."""
@@ -138,6 +149,8 @@ def plan(text: str, fmt: str, path: str = "<string>", system: Optional[str] = No
     dropped += _limits(fmt, eng)
     words, upper = _reserved(fmt)
     bad = check_identifiers(eng, fmt.upper(), words, upper, system=sysm)
+    if fmt in ("fll", "fis"):  # the formats that carry Function terms
+        bad += _function_x(eng, fmt.upper())
     if bad:
         raise FzError([smap.diag(msg, span) for msg, span in bad])
     return eng, dropped, smap

@@ -15,7 +15,9 @@ those unless asked to be lossy. Expansions, all exact:
   `not (x is T)` is `x is not T` always; nots are counted, never cancelled;
 - a domain or an input declaration with several names: each input gets its
   own copy of the terms;
-- `gauss(c, w)` is fuzzylite's Gaussian(c, w / sqrt(2));
+- `gauss(c, w)` is fuzzylite's Gaussian(c, w / sqrt(2)); a Gaussian or bell of
+  width 0 (1 at its centre only) is Rectangle(c, c), as fuzzylite's would be NaN there;
+- `discrete` points are written sorted by x, the order .fz reads them in;
 - a TSK consequent written out (`y = 0.5 + 2*x`) becomes a Constant or Linear
   term of its own, named after the rule (`rule_3`).
 
@@ -171,8 +173,15 @@ class Builder:
             return m.Term(t.name, "Function", [], formula=text)
         args = [float(a.value) for a in t.args]
         h = 1.0 if t.height is None else float(t.height.value)
+        if t.kind in ("gauss", "gaussian", "bell") and args[1] == 0.0:
+            # 1 at the centre, 0 elsewhere in .fz; fuzzylite's Gaussian and Bell give
+            # 0/0 = NaN there. Its Rectangle(c, c) is the same set
+            return m.Term(t.name, "Rectangle", [args[0], args[0]], height=h)
         if t.kind == "gauss":
             return m.Term(t.name, "Gaussian", [args[0], args[1] / math.sqrt(2.0)], height=h)
+        if t.kind == "discrete":  # .fz sorts the points by x; fuzzylite reads them as written
+            pairs = sorted(zip(args[0::2], args[1::2]), key=lambda p: p[0])  # stable, as .fz
+            args = [v for p in pairs for v in p]
         if t.kind == "linear":
             return m.Term(t.name, "Linear", args[1:] + args[:1])
         return m.Term(t.name, m.FZ_KINDS[t.kind], args, height=h)

@@ -490,6 +490,10 @@ def convert_term(p: Problems, t: m.Term, where: str, n_inputs: int,
     if t.kind == "Discrete" and (len(params) < 2 or len(params) % 2):
         p.error(f"Discrete term '{t.name}' needs pairs of x y values", t.pos)
         return None
+    if t.kind == "Discrete" and any(b < a for a, b in zip(params[0:-2:2], params[2::2])):
+        p.warn(f"term '{t.name}': the Discrete points are not sorted by x: .fz reads them "
+               f"sorted, fuzzylite (which expects them sorted) as they stand, so the "
+               f"degrees differ", t.pos)
     if not all(math.isfinite(x) or terms_mod.infinite_ok(fz, i, x)
                for i, x in enumerate(params)):
         p.missing(f"term '{t.name}': an infinite parameter in a {t.kind} term (.fz's "
