@@ -234,8 +234,20 @@ def probe_writable(path, option: str) -> None:
         raise FzError(Diagnostic(f"{option}: cannot write here: {e.strerror or e}", str(p)))
 
 
+def _writer_tag() -> str:
+    """This process's mark in its temporary files' names: a hash of the host's name
+    (not the name itself) and the process id, so a later write can tell a dead
+    writer's file from a live one's."""
+    import hashlib
+    import socket
+
+    host = hashlib.sha1(socket.gethostname().encode("utf-8", "replace")).hexdigest()[:6]
+    return f"{host}-{os.getpid()}"
+
+
 def _write_atomic(path: Path, data: Data) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{_writer_tag()}.", suffix=".tmp",
+                               dir=str(path.parent) or ".")
     try:
         with os.fdopen(fd, **_mode(data)) as fh:
             for piece in _pieces(data):
@@ -263,18 +275,40 @@ STALE_S = 600  # a temporary file is live for one write: one this old was left b
 
 def _sweep_stale(path: Path) -> None:
     """Remove the temporary files of earlier writes of `path` that a SIGKILL left
-    behind (`.NAME.xxxxxxxx.tmp`, older than STALE_S): a run killed while writing its
-    checkpoint leaves one, and resuming it writes the same file again."""
+    behind (`.NAME.TAG.xxxxxxxx.tmp`): a run killed while writing its checkpoint leaves
+    one, and resuming it writes the same file again. One is removed when its writer,
+    a process of this host (`_writer_tag`), is gone, or else when it is older than
+    STALE_S (a writer elsewhere, or a file of an older fzc)."""
     cutoff = time.time() - STALE_S
+    host = _writer_tag().split("-")[0]
     try:
         for old in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
             try:
-                if old.is_file() and old.stat().st_mtime < cutoff:
+                if old.is_file() and (_writer_gone(old.name[len(path.name) + 2:], host)
+                                      or old.stat().st_mtime < cutoff):
                     old.unlink()
             except OSError:
                 pass
     except OSError:
         pass
+
+
+def _writer_gone(rest: str, host: str) -> bool:
+    """Whether `rest` (a temporary file's name after `.NAME.`) names a writer on this
+    host whose process has ended (POSIX only: elsewhere its age decides)."""
+    tag = rest.split(".")[0]
+    h, _, pid = tag.partition("-")
+    if os.name != "posix" or h != host or not pid.isdigit():
+        return False
+    if int(pid) == os.getpid():
+        return False  # this process writes one file at a time: not a write in progress
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return True
+    except (OSError, OverflowError):
+        return False  # alive (another user's), or not a pid at all
+    return False
 
 
 def read_text(path: str) -> str:

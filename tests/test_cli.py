@@ -273,6 +273,25 @@ def test_an_atomic_write_sweeps_the_temporary_files_a_kill_left(tmp_path):
     assert fresh.exists() and other.exists()
 
 
+def test_an_atomic_write_sweeps_at_once_what_a_killed_writer_of_this_host_left(tmp_path):
+    """A resume right after a SIGKILL: the dead writer's temporary file goes at once,
+    whatever its age; a live writer's stays (its write is in progress)."""
+    from fzc.cliutil import _writer_tag, write_atomic
+
+    host = _writer_tag().split("-")[0]
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()  # its pid names no process now
+    dead = tmp_path / f".run.checkpoint.json.{host}-{child.pid}.k2j8x1.tmp"
+    live = tmp_path / f".run.checkpoint.json.{host}-{os.getppid()}.q9z0aa.tmp"
+    elsewhere = tmp_path / f".run.checkpoint.json.zzzzzz-{child.pid}.q9z0ab.tmp"
+    for p in (dead, live, elsewhere):
+        p.write_text("half")
+    write_atomic(tmp_path / "run.checkpoint.json", "{}")
+    assert not dead.exists() and live.exists() and elsewhere.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [live.name, elsewhere.name, "run.checkpoint.json"])
+
+
 def test_an_atomic_write_takes_its_text_in_pieces(tmp_path):
     """A long episode's JSON comes as pieces; a failure midway leaves the old file."""
     from fzc.cliutil import write_atomic

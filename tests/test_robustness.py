@@ -214,6 +214,14 @@ def _damage(path, how):
         st["iteration"] = -5
     elif how == "iteration-mismatch":
         st["iteration"] = 0
+    elif how == "no-state":
+        del doc["state"]
+    elif how == "objectives-nan":
+        from fzc.tune.checkpoint import decode, encode
+
+        a = decode(st["algorithm"]["BF"])
+        a[0, 0] = np.nan
+        st["algorithm"]["BF"] = encode(a)
     elif how.startswith(("labels", "positions")):
         from fzc.tune.checkpoint import decode, encode
 
@@ -251,6 +259,8 @@ def _damage(path, how):
     ("labels-across", "set labels that group sets which cannot merge"),
     ("positions-nan", "positions that are not finite or lie outside the parameter bounds"),
     ("positions-outside", "positions that are not finite or lie outside the parameter bounds"),
+    ("objectives-nan", "objectives that are NaN"),
+    ("no-state", "no 'state'"),
 ])
 def test_a_damaged_checkpoint_is_refused(tmp_path, how, message):
     out = tmp_path / "o.fz"
@@ -262,6 +272,18 @@ def test_a_damaged_checkpoint_is_refused(tmp_path, how, message):
     code, text = run(*tune_args(out, "--resume", iters=2))
     assert code == 1 and f"{ck}: error: damaged checkpoint: {message}" in text, text
     assert ck.read_bytes() == before
+
+
+def test_a_checkpoint_nested_too_deeply_is_refused_naming_it(tmp_path):
+    out = tmp_path / "o.fz"
+    code, text = run(*tune_args(out))
+    assert code == 0, text
+    ck = tmp_path / "o.checkpoint.json"
+    doc = json.loads(ck.read_text())
+    head = json.dumps({k: v for k, v in doc.items() if k != "state"})
+    ck.write_text(head[:-1] + ', "state": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    code, text = run(*tune_args(out, "--resume", iters=2))
+    assert code == 1 and f"{ck}: error: not a checkpoint (its JSON nests too deeply)" in text, text
 
 
 @pytest.mark.parametrize("address, message", [

@@ -156,6 +156,98 @@ def test_killed_or_interrupted_then_resumed_equals_uninterrupted(how, tmp_path):
     assert outputs(cut) == outputs(ref)
 
 
+def test_naming_the_system_tuned_anyway_is_the_same_run(tmp_path):
+    """--system NAME of the file's only system: the same checkpoint, so a run started
+    without it resumes with it (and the bytes are the same)."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    code, out = run(args("select", a / "out.fz", "--quiet", iters=1))
+    assert code == 0, out
+    code, out = run(args("select", b / "out.fz", "--quiet", "--system", "select", iters=1))
+    assert code == 0, out
+    assert outputs(a) == outputs(b)
+    code, out = run(args("select", a / "out.fz", "--quiet", "--resume", "--system", "select"))
+    assert code == 0, out
+
+
+def _interrupt(monkeypatch, where):
+    """Ctrl-C inside `where` (module, name): the first call raises KeyboardInterrupt."""
+    mod, name = where
+    real = getattr(mod, name)
+    calls = []
+
+    def hit(*a, **k):
+        calls.append(1)
+        if len(calls) == 1:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(mod, name, hit)
+
+
+def test_ctrl_c_before_the_first_iteration_says_there_is_nothing_to_resume(tmp_path,
+                                                                           monkeypatch):
+    from fzc.tune.phases import ProblemSpec
+
+    _interrupt(monkeypatch, (ProblemSpec, "build"))
+    code, out = run(args("select", tmp_path / "out.fz", "--quiet"))
+    assert code == 130 and "nothing to resume; run the command again" in out, out
+    assert "Traceback" not in out and not (tmp_path / "out.checkpoint.json").exists()
+
+
+def test_ctrl_c_while_the_file_values_are_scored_leaves_a_run_to_resume(tmp_path, monkeypatch):
+    from fzc.tune.phases import Problem
+
+    ref, cut = tmp_path / "ref", tmp_path / "cut"
+    code, out = run(args("select", ref / "out.fz"))
+    assert code == 0, out
+    _interrupt(monkeypatch, (Problem, "evaluate"))  # the start's figures (not --quiet)
+    code, out = run(args("select", cut / "out.fz"))
+    assert code == 130 and "interrupted after iteration 0" in out and "--resume" in out, out
+    monkeypatch.undo()
+    code, out = run(args("select", cut / "out.fz", "--quiet", "--resume"))
+    assert code == 0, out
+    assert outputs(cut) == outputs(ref)
+
+
+def test_ctrl_c_while_writing_the_outputs_says_how_to_write_them(tmp_path, monkeypatch):
+    from fzc.tune import run as tune_run
+
+    ref, cut = tmp_path / "ref", tmp_path / "cut"
+    code, out = run(args("select", ref / "out.fz", "--quiet", "--front", str(ref / "front")))
+    assert code == 0, out
+    _interrupt(monkeypatch, (tune_run, "write_outputs"))
+    argv = args("select", cut / "out.fz", "--quiet", "--front", str(cut / "front"))
+    code, out = run(argv)
+    assert code == 130 and "interrupted while writing the outputs; the run is complete" in out
+    assert "--resume" in out and not (cut / "out.fz").exists(), out
+    monkeypatch.undo()
+    code, out = run(argv + ["--resume"])
+    assert code == 0, out
+    assert outputs(cut) == outputs(ref)
+
+
+def test_a_ctrl_c_while_the_front_is_drawn_waits_for_the_figure(monkeypatch):
+    """matplotlib's clean-up callbacks swallow a KeyboardInterrupt; the figure is drawn
+    with Ctrl-C held back, and it comes after."""
+    import threading
+
+    from fzc.tune import run as tune_run
+
+    if not hasattr(signal, "pthread_sigmask") or \
+            threading.current_thread() is not threading.main_thread():
+        pytest.skip("needs POSIX signal masks in the main thread")
+    drawn = []
+
+    def draw(*a):
+        os.kill(os.getpid(), signal.SIGINT)
+        drawn.append(1)
+
+    monkeypatch.setattr(tune_run, "plot_front", draw)
+    with pytest.raises(KeyboardInterrupt):
+        tune_run._drawing(None, None, 0, "x.png", "t")
+    assert drawn == [1]
+
+
 def test_resume_with_another_seed_is_refused(tmp_path):
     code, _ = run(args("select", tmp_path / "out.fz", "--quiet", seed=1))
     assert code == 0

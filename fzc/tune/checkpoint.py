@@ -115,6 +115,8 @@ def load(path, fingerprint: str) -> dict:
         doc = json.loads(text)
     except json.JSONDecodeError as e:
         raise FzError(Diagnostic(f"not a checkpoint (bad JSON: {e.msg})", str(path), e.lineno))
+    except RecursionError:
+        raise FzError(Diagnostic("not a checkpoint (its JSON nests too deeply)", str(path)))
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise FzError(Diagnostic("not an fzc tune checkpoint", str(path)))
     if doc.get("version") != VERSION:
@@ -123,10 +125,15 @@ def load(path, fingerprint: str) -> dict:
     if doc.get("fingerprint") != fingerprint:
         raise FzError(Diagnostic(
             "this checkpoint belongs to a different run (rule files, worlds, aggregate, phase, "
-            "algorithm, population or seed differ)", str(path),
+            "system, episode options, algorithm, population or seed differ)", str(path),
             hint="resume with the same arguments as the run that wrote it, or start afresh "
                  "without --resume"))
+    if "state" not in doc:
+        raise FzError(Diagnostic("damaged checkpoint: no 'state'", str(path)))
     try:
         return decode(doc["state"])
-    except (KeyError, TypeError, ValueError) as e:
-        raise FzError(Diagnostic(f"damaged checkpoint: {e}", str(path)))
+    except KeyError as e:
+        raise FzError(Diagnostic(f"damaged checkpoint: no {e}", str(path)))
+    except (TypeError, ValueError, RecursionError) as e:
+        what = "it nests too deeply" if isinstance(e, RecursionError) else e
+        raise FzError(Diagnostic(f"damaged checkpoint: {what}", str(path)))

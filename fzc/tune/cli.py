@@ -20,6 +20,7 @@ from __future__ import annotations
 import shlex
 import sys
 from pathlib import Path
+from typing import Optional
 
 import click
 
@@ -208,6 +209,46 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
          seed, out, front_dir, checkpoint, resume, workers, scheduler, give_way, escape_after,
          slow_within, seek_clear, seek_ahead, guard, guard_robots, quiet):
     """Tune RULES.fz's parameters in one training phase (paper section IV)."""
+    stage = Stage(resume)
+    try:
+        _tune(stage, rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm,
+              pop, iters, seed, out, front_dir, checkpoint, resume, workers, scheduler,
+              give_way, escape_after, slow_within, seek_clear, seek_ahead, guard, guard_robots,
+              quiet)
+    except KeyboardInterrupt:  # outside the iterations (those end in Interrupted)
+        click.echo(stage.interrupted(), err=True)
+        sys.exit(130)
+
+
+class Stage:
+    """Where a tune command is, for what a Ctrl-C there leaves: before the run (only
+    with --resume a checkpoint to go on from), or writing the outputs of a finished
+    run (its checkpoint holds it all; --resume writes them)."""
+
+    def __init__(self, resume: bool):
+        self.resume = resume
+        self.at = "setup"
+        self.checkpoint: Optional[str] = None
+        self.command = None  # () -> the command that resumes
+
+    def interrupted(self) -> str:
+        if self.at == "done":
+            return "fzc: interrupted; the run is complete and its outputs are written"
+        if self.at == "write":
+            return (f"fzc: interrupted while writing the outputs; the run is complete and "
+                    f"{self.checkpoint} holds it. Write them with:\n    {self.command()}")
+        if self.resume and self.command is not None:
+            return (f"fzc: interrupted before the run went on; {self.checkpoint} is as it "
+                    f"was. Resume with:\n    {self.command()}")
+        if self.resume:
+            return "fzc: interrupted before the run went on; its checkpoint is as it was"
+        return ("fzc: interrupted before the first iteration was saved: there is nothing to "
+                "resume; run the command again")
+
+
+def _tune(stage, rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm, pop,
+          iters, seed, out, front_dir, checkpoint, resume, workers, scheduler, give_way,
+          escape_after, slow_within, seek_clear, seek_ahead, guard, guard_robots, quiet):
     from ..sim.cli import default_rules
     from . import progress as prog
     from .phases import ProblemSpec, phase
@@ -247,6 +288,10 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
                                    "slow_within": slow_within, "seek_clear": seek_clear,
                                    "seek_ahead": seek_ahead,
                                    "guard": guard, "guard_robots": guard_robots})
+    stage.checkpoint = checkpoint
+    stage.command = lambda: _resume_command(rules_file, phase_name, worlds, rdir, system, cfg,
+                                            out, front_dir, checkpoint, workers, scheduler,
+                                            aggregate, spec.episode)
     problem = spec.build()
     problem.check_worlds()  # a start that ends every episode at once: say so now
     if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box
@@ -284,16 +329,14 @@ def tune(rules_file, phase_name, worlds, aggregate, rules_dir, system, algorithm
                               on_ready=None if quiet else ready)
         except Interrupted as e:
             click.echo(f"fzc: interrupted after iteration {e.iteration}; {e.checkpoint} holds "
-                       f"it. Resume with:\n    "
-                       + _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out,
-                                         front_dir, checkpoint, workers, scheduler, aggregate,
-                                         spec.episode),
-                       err=True)
+                       f"it. Resume with:\n    {stage.command()}", err=True)
             sys.exit(130)
         failures = getattr(evaluator, "failures", 0)
     finally:
         evaluator.close()
+    stage.at, stage.resume = "write", True
     written = write_outputs(problem, result, cfg, out, front_dir)
+    stage.at = "done"
     i = result.chosen
     Fi = result.F[i]
     say(f"chosen (smallest eq-24 sum of {len(result.F)} on the front): " + ", ".join(

@@ -266,6 +266,15 @@ def _saved_positions(v, shape, bounds: _Bounds) -> np.ndarray:
     return X
 
 
+def _saved_numbers(v, shape, what: str) -> np.ndarray:
+    """Objectives or velocities read back from a checkpoint: no NaN (a run never
+    saves one: a failed evaluation is scored, not NaN)."""
+    A = _arr(v, float, shape)
+    if np.isnan(A).any():
+        raise ValueError(f"{what} that are NaN")
+    return A
+
+
 def _check_state(d: Dict[str, Any], algorithm: str, settings: Settings, bounds: _Bounds,
                  n_obj: int) -> None:
     if d.get("algorithm") != algorithm:
@@ -521,13 +530,13 @@ class MGAPSO:
         st, b = self.structure, self.bounds
         X = _saved_positions(d["X"], (pop, n), b)
         L = _saved_labels(d["L"], (pop, nl), st)
-        V = _arr(d["V"], float, (pop, n))
+        V = _saved_numbers(d["V"], (pop, n), "velocities")
         new = _arr(d["new"], bool, (pop,))
         PX = _saved_positions(d["PX"], (pop, n), b)
-        PF = _arr(d["PF"], float, (pop, m))
+        PF = _saved_numbers(d["PF"], (pop, m), "objectives")
         PL = _saved_labels(d["PL"], (pop, nl), st)
         BX = _saved_positions(d["BX"], (nb, n), b)
-        BF = _arr(d["BF"], float, (nb, m))
+        BF = _saved_numbers(d["BF"], (nb, m), "objectives")
         BL = _saved_labels(d["BL"], (nb, nl), st)
         _set_rng_state(self.rng, d["rng"])
         self._X, self._L, self._V, self._new = X, L, V, new

@@ -337,6 +337,14 @@ def _io(system) -> Tuple[Tuple[str, ...], Tuple[str, ...]]:
     return tuple(system.input_names), tuple(system.output_names)
 
 
+def _default_system(module, ph: Phase) -> Optional[str]:
+    """The name of the system tuned without --system, None where there is none."""
+    try:
+        return _pick_system(module, ph, None).name
+    except FzError:
+        return None
+
+
 def _pick_system(module, ph: Phase, name: Optional[str]):
     from ..sim.scenario import AVOID_IO, FLC2_IO, ROLES, SELECT_IO
 
@@ -416,6 +424,9 @@ class Problem:
         self.module = load_text(spec.tuned.text, spec.tuned.path)
         sysir = _pick_system(self.module, ph, spec.system)
         self.system = sysir.name
+        if spec.system is not None and _default_system(self.module, ph) == sysir.name:
+            # `--system NAME` of the system picked without it: the same run, the same key
+            self.spec = spec = replace(spec, system=None)
         params = list(self.module.parameters(self.system))
         tun = [p for p in params if p.tunable]
         if not tun:

@@ -20,8 +20,8 @@ import numpy as np
 
 from ..errors import FzError
 from . import pareto
-from .mgapso import (Settings, _arr, _Bounds, _check_state, _front_update, _initial,
-                     _labels, _objectives, _rng_state, _saved_labels, _saved_positions,
+from .mgapso import (Settings, _Bounds, _check_state, _front_update, _initial, _labels,
+                     _objectives, _rng_state, _saved_labels, _saved_numbers, _saved_positions,
                      _set_rng_state)
 from .structure import NoStructure, Structure
 
@@ -139,12 +139,12 @@ class PSO:
         st, b = self.structure, self.bounds
         X = _saved_positions(d["X"], (pop, n), b)
         L = _saved_labels(d["L"], (pop, nl), st)
-        V = _arr(d["V"], float, (pop, n))
+        V = _saved_numbers(d["V"], (pop, n), "velocities")
         PX = _saved_positions(d["PX"], (pop, n), b)
-        Pg = _arr(d["Pg"], float, (pop,))
+        Pg = _saved_numbers(d["Pg"], (pop,), "objectives")
         PL = _saved_labels(d["PL"], (pop, nl), st)
         AX = _saved_positions(d["AX"], (na, n), b)
-        AF = _arr(d["AF"], float, (na, m))
+        AF = _saved_numbers(d["AF"], (na, m), "objectives")
         AL = _saved_labels(d["AL"], (na, nl), st)
         _set_rng_state(self.rng, d["rng"])
         self._X, self._L, self._V = X, L, V

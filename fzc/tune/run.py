@@ -258,16 +258,16 @@ def tune(problem, cfg: RunConfig, evaluate: Optional[Callable] = None,
                                        "history": history})
         saved[0] = i
 
-    if on_ready is not None:
-        on_ready(resumed_from)
     timing = {"ask": 0.0, "fitness": 0.0, "tell": 0.0, "front": 0.0, "checkpoint": 0.0}
     what = f"{problem.phase.name} / {cfg.algorithm}"
-    progress.start(cfg.iters, done, what)
     try:
-        if not resume:
+        if not resume:  # first, so that a Ctrl-C from here on leaves a run to resume
             t = time.perf_counter()
             save(0)
             timing["checkpoint"] += time.perf_counter() - t
+        if on_ready is not None:
+            on_ready(resumed_from)
+        progress.start(cfg.iters, done, what)
         while done < cfg.iters:
             t0 = time.perf_counter()
             X = opt.ask()
@@ -446,6 +446,24 @@ def plot_front(problem, F, chosen: int, path: str, title: str) -> None:
     _write(path, buf.getvalue())
 
 
+def _drawing(problem, F, chosen: int, path: str, title: str) -> None:
+    """plot_front with Ctrl-C held back until the figure is written: matplotlib's
+    clean-up callbacks swallow a KeyboardInterrupt ("Exception ignored in ..."), and
+    the run would go on as if none had come."""
+    import signal
+    import threading
+
+    hold = (hasattr(signal, "pthread_sigmask")
+            and threading.current_thread() is threading.main_thread())
+    if hold:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        plot_front(problem, F, chosen, path, title)
+    finally:
+        if hold:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)  # a Ctrl-C held back comes now
+
+
 def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
                   front_dir: Optional[str] = None) -> Written:
     """The chosen solution (out), the history CSV beside it, and with front_dir
@@ -480,7 +498,7 @@ def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
                               header(problem, cfg, result.F[j], index=j), notes)
             _write(str(d / name), t)
         _write(str(d / "front.csv"), front_csv(problem, result.F, names, i))
-        plot_front(problem, result.F, i, str(d / "front.png"),
+        _drawing(problem, result.F, i, str(d / "front.png"),
                    f"{problem.phase.name}: {cfg.algorithm}, seed {cfg.seed}, "
                    f"{len(result.F)} solutions")
         w.front = [str(d / n) for n in names] + [str(d / "front.csv"), str(d / "front.png")]
