@@ -427,3 +427,24 @@ def test_a_robot_beside_its_lane_near_its_hold_point_turns_for_the_point():
         still = np.all(np.diff(r.trajectory[:, :3], axis=0) == 0.0, axis=1)
         runs = np.diff(np.flatnonzero(np.diff(np.r_[0, still.astype(int), 0])))[::2]
         assert runs.max(initial=0) < 60
+
+
+def test_a_robot_off_its_lane_on_the_hold_edge_goes_round_it():
+    """Off its lane a robot may come no nearer than the hold edge, and it makes for a
+    point of the lane ring ahead. Inside the ring (d_miss 15: ring 20 m, hold 17.5 m,
+    edge 18.75 m) the chord to that point dips across the edge: the robot stood on
+    the edge facing the point, for hundreds of steps, until lane_wait sent the team in
+    without it (spread 35 steps for this team of 10). It goes round along the edge."""
+    from fzc.sim import stack
+    from fzc.sim.stack import OPTIONS
+
+    starts = [[90, 80, 0.8013], [80, 80, 0.7854], [90, 70, 0.8166], [80, 70, 0.8008],
+              [70, 80, 0.77], [90, 60, 0.8315], [70, 70, 0.7854], [80, 60, 0.8157],
+              [60, 80, 0.7551], [90, 50, 0.8459]]
+    w = stack.apply(parse_world(f"[world]\nsize = [500, 500]\n[scenario]\ntarget = [400, 400]\n"
+                                f"d_miss = 15\nstarts = {starts}\n", "w.toml"), "fzc")
+    assert (w.scenario.lane_ring, w.scenario.lane_hold) == (20, 17.5)
+    res = run_episode(w, Controllers.from_dir(RULES / "trained"), Options(**OPTIONS["fzc"]),
+                      record=True)
+    assert res.all_arrived and res.arrival_spread <= 1.0, res.summary()
+    assert res.completion_step < 900, res.summary()  # 1099 while one stood

@@ -647,6 +647,20 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
                                           inb[i], waiting[i], released, arrive - t, w.lane_hold,
                                           hold_edge, tx, ty, w.d_miss, w.v0, w.dt, w.max_turn,
                                           bumped)
+                if s_h == 0.0 and not inb[i] and not waiting[i] and not released:
+                    # off its lane on the hold edge, making for a point of the ring ahead
+                    # (inside the ring, the chord to it dips across the edge): it would
+                    # stand facing that point for ever. It turns along the edge, the way
+                    # round to its lane, and goes on round it.
+                    r0 = math.sqrt((X[i] - tx) ** 2 + (Y[i] - ty) ** 2)
+                    if w.lane_hold - HOLD_TOL <= r0 <= hold_edge + HOLD_TOL:
+                        psi = math.atan2(Y[i] - ty, X[i] - tx)
+                        way = 0.5 * math.pi if robots.wrap(phi[i] - psi) >= 0.0 else -0.5 * math.pi
+                        turn[i] = robots.wrap(psi + way - H[i])
+                        s_h = _hold_speed(spd[i], X[i], Y[i], H[i], turn[i], D[i], phi[i],
+                                          inb[i], waiting[i], released, arrive - t,
+                                          w.lane_hold, hold_edge, tx, ty, w.d_miss, w.v0,
+                                          w.dt, w.max_turn, bumped)
                 spd[i] = s_h
         # 5. move and arrive
         any_left = False
