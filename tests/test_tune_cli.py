@@ -233,9 +233,8 @@ def test_a_ctrl_c_while_the_front_is_drawn_waits_for_the_figure(monkeypatch):
 
     from fzc.tune import run as tune_run
 
-    if not hasattr(signal, "pthread_sigmask") or \
-            threading.current_thread() is not threading.main_thread():
-        pytest.skip("needs POSIX signal masks in the main thread")
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers are set in the main thread only")
     drawn = []
 
     def draw(*a):
@@ -243,8 +242,12 @@ def test_a_ctrl_c_while_the_front_is_drawn_waits_for_the_figure(monkeypatch):
         drawn.append(1)
 
     monkeypatch.setattr(tune_run, "plot_front", draw)
-    with pytest.raises(KeyboardInterrupt):
-        tune_run._drawing(None, None, 0, "x.png", "t")
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)  # a worker may ignore it
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            tune_run._drawing(None, None, 0, "x.png", "t")
+    finally:
+        signal.signal(signal.SIGINT, old)
     assert drawn == [1]
 
 

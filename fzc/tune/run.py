@@ -449,19 +449,29 @@ def plot_front(problem, F, chosen: int, path: str, title: str) -> None:
 def _drawing(problem, F, chosen: int, path: str, title: str) -> None:
     """plot_front with Ctrl-C held back until the figure is written: matplotlib's
     clean-up callbacks swallow a KeyboardInterrupt ("Exception ignored in ..."), and
-    the run would go on as if none had come."""
+    the run would go on as if none had come. While it draws, SIGINT's handler only
+    notes the Ctrl-C; after, the old handler takes it."""
     import signal
     import threading
 
-    hold = (hasattr(signal, "pthread_sigmask")
-            and threading.current_thread() is threading.main_thread())
-    if hold:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    if threading.current_thread() is not threading.main_thread():
+        plot_front(problem, F, chosen, path, title)
+        return
+    came = []
+    old = signal.signal(signal.SIGINT, lambda signum, frame: came.append(signum))
     try:
         plot_front(problem, F, chosen, path, title)
     finally:
-        if hold:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)  # a Ctrl-C held back comes now
+        signal.signal(signal.SIGINT, old)
+    if came:
+        if old is signal.default_int_handler or old is None:
+            raise KeyboardInterrupt
+        if callable(old):
+            old(signal.SIGINT, None)
+        elif old == signal.SIG_DFL:
+            import os
+
+            os.kill(os.getpid(), signal.SIGINT)
 
 
 def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
