@@ -334,7 +334,7 @@ def _tune(stage, rules_file, phase_name, worlds, aggregate, rules_dir, system, a
         failures = getattr(evaluator, "failures", 0)
     finally:
         evaluator.close()
-    stage.at, stage.resume = "write", True
+    stage.at = "write"
     written = write_outputs(problem, result, cfg, out, front_dir)
     stage.at = "done"
     i = result.chosen
