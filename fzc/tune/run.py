@@ -464,14 +464,14 @@ def _drawing(problem, F, chosen: int, path: str, title: str) -> None:
     finally:
         signal.signal(signal.SIGINT, old)
     if came:
-        if old is signal.default_int_handler or old is None:
-            raise KeyboardInterrupt
-        if callable(old):
+        if callable(old):  # Python's own (default_int_handler) raises KeyboardInterrupt
             old(signal.SIGINT, None)
         elif old == signal.SIG_DFL:
             import os
 
             os.kill(os.getpid(), signal.SIGINT)
+        elif old is None:  # a handler not set from Python: taken as Ctrl-C's usual
+            raise KeyboardInterrupt
 
 
 def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
@@ -509,7 +509,7 @@ def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
             _write(str(d / name), t)
         _write(str(d / "front.csv"), front_csv(problem, result.F, names, i))
         _drawing(problem, result.F, i, str(d / "front.png"),
-                   f"{problem.phase.name}: {cfg.algorithm}, seed {cfg.seed}, "
-                   f"{len(result.F)} solutions")
+                 f"{problem.phase.name}: {cfg.algorithm}, seed {cfg.seed}, "
+                 f"{len(result.F)} solutions")
         w.front = [str(d / n) for n in names] + [str(d / "front.csv"), str(d / "front.png")]
     return w
