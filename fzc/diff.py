@@ -85,6 +85,15 @@ def _num(n: ir.Num) -> str:
     return format_number(n.value)
 
 
+ORDERED_ACTIVATIONS = ("first", "last", "highest", "lowest")
+
+
+def _ordered(block: ir.Block) -> bool:
+    """Whether a block's activation picks rules by their order."""
+    return any(st.key == "activation" and st.value in ORDERED_ACTIVATIONS
+               for st in getattr(block, "settings", ()))
+
+
 def _reads_degrees(system: ir.System) -> bool:
     """Whether a rule's condition reads an (enabled) numeric output's degree."""
     outs = {o.name for o in system.outputs if not o.classes and not any(
@@ -658,7 +667,8 @@ class _SystemDiff:
         self.settings(da.settings, db.settings, owner, lambda s: pos, lambda s: pos)
 
     def input_order(self):
-        """Input order is meaning: `linear` terms and the kernel's arguments follow it."""
+        """Input and output order are meaning: `linear` terms and the kernel's arguments
+        follow the inputs', the kernel's results the outputs'."""
         a, b = self.a.system, self.b.system
         inv = {v: k for k, v in self.names.var.items()}
         old = [self.names.v(n) for n in a.input_names]
@@ -666,6 +676,14 @@ class _SystemDiff:
         kept_new = [n for n in b.input_names if inv.get(n, n) in a.input_names]
         if kept_old != kept_new:
             self.emit((-1,), "variable", "input order", ", ".join(kept_old),
+                      ", ".join(kept_new), "changed")
+        # output order too: the kernel's outputs and eval's columns follow it, and a
+        # formula term reads the outputs declared before it at their final values
+        old = [self.names.v(n) for n in a.output_names]
+        kept_old = [n for n in old if n in b.output_names]
+        kept_new = [n for n in b.output_names if inv.get(n, n) in a.output_names]
+        if kept_old != kept_new:
+            self.emit((-1,), "variable", "output order", ", ".join(kept_old),
                       ", ".join(kept_new), "changed")
 
     # ---------------------------------------------------------- terms
@@ -1052,7 +1070,21 @@ class _SystemDiff:
             new_order = [rb[j][1] for j in sorted(pair)]
             old_order = [rb[j][1] for j in sorted(pair, key=lambda j: pair[j])]
             if new_order != old_order:
-                self.emit((-1,), "rule", "rule order", ", ".join(old_order),
+                self.emit((-1,), "rule", "order", ", ".join(old_order),
+                          ", ".join(new_order), "changed")
+            return
+        # a block that concludes its first, last, highest or lowest N rules picks them
+        # in rule order (highest and lowest where strengths tie): there order is meaning
+        for blk in {id(x[2]): x[2] for x in rb if x[2] is not None}.values():
+            js = [j for j in sorted(pair) if rb[j][2] is blk and ra[pair[j]][2] is not None]
+            olds = {id(ra[pair[j]][2]): ra[pair[j]][2] for j in js}
+            if not any(_ordered(b) for b in (blk, *olds.values())):
+                continue
+            new_order = [rb[j][1] for j in js]
+            old_order = [rb[j][1] for j in sorted(js, key=lambda j: pair[j])]
+            if new_order != old_order:
+                self.emit((self._body_pos(self.b, blk)[0], -1), "rule",
+                          f"order in block {blk.name}", ", ".join(old_order),
                           ", ".join(new_order), "changed")
 
     # ---------------------------------------------------------- expect, tune
@@ -1069,9 +1101,11 @@ class _SystemDiff:
         return given, tuple(sorted(checks, key=repr))
 
     def _tune_key(self, t: ir.TuneLine, side: str):
+        """A tune line's meaning: its patterns as a set (the line selects their union,
+        in whatever order they are written), fix, bounds."""
         if side == "new":
-            return t.patterns, t.fixed, t.bounds
-        return tuple(self._map_pattern(p) for p in t.patterns), t.fixed, t.bounds
+            return tuple(sorted(set(t.patterns))), t.fixed, t.bounds
+        return tuple(sorted({self._map_pattern(p) for p in t.patterns})), t.fixed, t.bounds
 
     def _map_pattern(self, pattern: str) -> str:
         """An old tune pattern in the new names: owner, term, rule label, output, input."""

@@ -813,6 +813,63 @@ def test_input_order_is_meaning():
         ("variable", "input order", "D1, L1, L2, input", "D1, L2, L1, input", "changed")]
 
 
+def _evaluate(text, a):
+    """The outputs of a one-input system at `a`, by name (reference kernel)."""
+    k = fzc.load_text(text).compile(backend="reference")
+    return dict(zip(k.outputs, k.batch(np.array([[a]]))[0].tolist()))
+
+
+def test_output_order_is_meaning():
+    # a formula term reads the outputs declared before it at their final values
+    a = """\
+system s: tsk 0
+  input a in [0, 1]
+    lo = ramp(1, 0)
+  output y in [-10, 10]
+  output z in [-10, 10]
+    f = formula(y + 1)
+  rule 1: if a is lo then y = 2
+  rule 2: if a is lo then z is f
+"""
+    b = a.replace("  output y in [-10, 10]\n", "").replace(
+        "  rule 1:", "  output y in [-10, 10]\n  rule 1:")
+    assert rows(a, b) == [("variable", "output order", "y, z", "z, y", "changed")]
+    assert _evaluate(a, 0.5)["z"] == 3 and not _evaluate(b, 0.5)["z"] == 3  # meaning indeed
+    renamed = b.replace(" y ", " w ").replace("(y ", "(w ")
+    assert ("variable", "output order", "w, z", "z, w", "changed") in rows(a, renamed)
+
+
+ORDERED = """\
+system s: tsk 0
+  input a in [0, 1]
+    lo = ramp(1, 0)
+    hi = ramp(0, 1)
+  output y in [-10, 10]
+  block bk
+    activation: ACT
+    rule 1: if a is lo then y = 1
+    rule 2: if a is hi then y = 2
+  rule 3: if a is lo then y = 3
+"""
+
+
+@pytest.mark.parametrize("act", ["first 1", "last 1", "highest 1", "lowest 1"])
+def test_rule_order_in_a_block_that_picks_by_order_is_meaning(act):
+    a = ORDERED.replace("ACT", act)
+    b = a.replace("    rule 1: if a is lo then y = 1\n", "").replace(
+        "  rule 3:", "    rule 1: if a is lo then y = 1\n  rule 3:")
+    assert rows(a, b) == [("rule", "order in block bk", "1, 2", "2, 1", "changed")]
+    # highest and lowest by order only where strengths tie: a = 0.5
+    x = {"first 1": 0.3, "last 1": 0.3}.get(act, 0.5)
+    assert _evaluate(a, x) != _evaluate(b, x)
+    # the rule outside the block moved: no change; nor with activation general
+    c = a.replace("  rule 3: if a is lo then y = 3\n", "").replace(
+        "  block bk", "  rule 3: if a is lo then y = 3\n  block bk")
+    assert rows(a, c) == []
+    g = ORDERED.replace("ACT", "general")
+    assert rows(g, b.replace(act, "general")) == []
+
+
 # ---------------------------------------------------------------- rules
 
 UNLABELLED = """\
@@ -1053,6 +1110,14 @@ def test_moved_tune_line_is_a_change_only_where_order_is_meaning():
     alike = tune_lines("x.*.center in range", "x.lo.center in range", "rule.*.y in [0, 1]")
     assert rows(alike, tune_lines("x.lo.center in range", "x.*.center in range",
                                   "rule.*.y in [0, 1]")) == []
+
+
+def test_the_patterns_of_one_tune_line_in_another_order_are_no_change():
+    a = tune_lines("x.*.center, rule.*.y in [0, 1]", "fix x.lo.*")
+    assert rows(a, tune_lines("rule.*.y, x.*.center in [0, 1]", "fix x.lo.*")) == []
+    assert rows(a, tune_lines("rule.*.y, x.*.center, rule.*.y in [0, 1]", "fix x.lo.*")) == []
+    # a pattern more or less is a change
+    assert [r[0] for r in rows(a, tune_lines("x.*.center in [0, 1]", "fix x.lo.*"))] == ["tune"]
 
 
 def test_tune_pattern_follows_a_rule_relabel():

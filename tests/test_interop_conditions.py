@@ -307,7 +307,7 @@ def test_rule_order_is_meaning_when_a_condition_reads_an_output():
         "  block later", "  rule 1: if a is lo then y is small, t is very low\n\n  block later")
     change = diff_files(parse(FZ), parse(swapped))
     assert [(c.kind, c.what, c.old, c.new) for c in change] == [
-        ("rule", "rule order", "1, 2, 3, 4", "2, 1, 3, 4")]
+        ("rule", "order", "1, 2, 3, 4", "2, 1, 3, 4")]
     # without such a condition, moving a labelled rule is no change
     plain = FZ.replace("a is hi or y is small", "a is hi").replace(
         "y is very small and ", "").replace("t is not low or y is big", "a is lo")
