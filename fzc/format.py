@@ -266,17 +266,21 @@ def _bound(b: ir.Bound) -> str:
     return format_number(b.value) + ("%" if b.percent else "")
 
 
+_PLAIN_SEGMENT = re.compile(r"[A-Za-z0-9_*]+")
+
+
 def _pattern(p: str) -> str:
-    return ".".join(c or "``" for c in p.split("."))
+    return ".".join(c if _PLAIN_SEGMENT.fullmatch(c) else f"`{c}`" for c in p.split("."))
 
 
 def _tune_line(t: ir.TuneLine) -> str:
     """A tune line. The parser drops backquotes from patterns, so quoting is
     harmless; it is used for the pattern `fix` (else the keyword) and for a
     line that the layout would take as a continuation of the one above (a
-    leading `*` or `and.`, see fzc/layout.py). An empty component (a pair of
-    backquotes, which the parser keeps as nothing) prints as a pair of
-    backquotes again: `rule..y` would not parse."""
+    leading `*`, see fzc/layout.py). A component that is not letters, digits, `_`
+    and `*` (a name with other characters, `front-left`) is backquoted; so is an
+    empty one (a pair of backquotes, which the parser keeps as nothing):
+    `rule..y` would not parse."""
     pats = [_quote_head(p) if p == "fix" else _pattern(p) for p in t.patterns]
     s = ", ".join(pats)
     if t.bounds == "range":

@@ -40,8 +40,9 @@ def _width(indent: str) -> int:
 
 
 # `*` or `/` continue only when a space, a digit or `(` follows, so that a
-# tune line may start with a pattern such as `*.center` or `**`
-_CONT_NEXT = re.compile(r"(?:and|or|then|with)\b(?!\s*:)|[,+\-|~]|[*/](?=[\s\d(])|->")
+# tune line may start with a pattern such as `*.center` or `**`; a connective
+# followed by `.` and a name is a tune pattern too (`or.lo.*` for an input `or`)
+_CONT_NEXT = re.compile(r"(?:and|or|then|with)\b(?!\s*:|\.[A-Za-z_*`])|[,+\-|~]|[*/](?=[\s\d(])|->")
 
 
 _SETTING_KEY = re.compile(r"[ \t]*:")  # `and: product` is a setting, not a connective

@@ -243,6 +243,20 @@ def test_tune_patterns_that_would_continue_a_line_are_quoted():
     assert parse(text) == f  # `*.center` is quoted while the layout reads it as a continuation
 
 
+@pytest.mark.parametrize("written, pattern", [
+    ("or.lo.*", "or.lo.*"), ("and.x", "and.x"), ("then.*.center", "then.*.center"),
+    ("with.lo", "with.lo"), ("`front-left`.near.start", "front-left.near.start"),
+    ("`ä x`.*", "ä x.*"), ("rule.`1 b`.y", "rule.1 b.y"), ("`or`.lo", "or.lo")])
+def test_tune_patterns_naming_keywords_and_backquoted_names(written, pattern):
+    # a line starting with a connective and a dot is a pattern, not a continuation;
+    # a backquoted component may hold any character but a dot
+    text = f"system s: tsk 0\n  rule 1: if x is T then y = 1\n  tune\n    {written}\n"
+    f = parse(text)
+    assert f.systems[0].body[-1].lines[0].patterns == (pattern,)
+    again = format_file(f)
+    assert parse(again) == f and format_file(parse(again)) == again
+
+
 # ---------------------------------------------------------------- what the parser cannot read yet
 
 
