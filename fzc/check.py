@@ -10,6 +10,7 @@ The checker never raises anything but FzError, whatever IR the parser builds.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -290,11 +291,17 @@ class Scope:
                     and isinstance(st.value, str)), None)
         if own in OUTPUT_DEFUZZIFIERS.get(self.kind, ()):
             return output_kind_of(self.kind, own)
+        return output_kind_of(self.kind, self._system_defuzzify)
+
+    @functools.cached_property
+    def _system_defuzzify(self) -> Optional[str]:
+        """The system's `defuzzify:` where it is one of its kind's (read once: an output
+        asks for it per rule)."""
         sys_d = next((st.value for st in self.system.settings if st.key == "defuzzify"
                       and isinstance(st.value, str)), None)
         if sys_d not in SYSTEM_DEFUZZIFIERS.get(self.kind, ()):
             sys_d = None  # reported with the system's settings
-        return output_kind_of(self.kind, sys_d)
+        return sys_d
 
     def output_terms(self, name: str) -> Dict[str, ir.Term]:
         o = self.outputs.get(name)

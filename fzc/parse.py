@@ -7,6 +7,7 @@ for the formatter; the IR itself holds none.
 
 from __future__ import annotations
 
+import bisect
 import math
 import re
 from dataclasses import dataclass
@@ -143,6 +144,7 @@ class _ToIR(Transformer):
     def __init__(self, text: str, smap: SourceMap):
         super().__init__()
         self.src = text
+        self._line_starts = None
         self.smap = smap
 
     def _err(self, msg, span, hint=None):
@@ -372,9 +374,10 @@ class _ToIR(Transformer):
         return ir.LinTerm(coef, var, full, var_span)
 
     def smap_line_col(self, offset: int):
-        line = self.src.count("\n", 0, offset) + 1
-        col = offset - (self.src.rfind("\n", 0, offset) + 1) + 1
-        return line, col
+        if self._line_starts is None:  # the offset of each line's start, found once
+            self._line_starts = [0] + [m.end() for m in re.finditer("\n", self.src)]
+        i = bisect.bisect_right(self._line_starts, offset) - 1
+        return i + 1, offset - self._line_starts[i] + 1
 
     def assign(self, meta, c):
         out, e = c
@@ -531,7 +534,7 @@ def _describe_token(tok: Token) -> str:
     if t == "_INDENT":
         return "indentation"
     if t == "_DEDENT":
-        return "the end of an indented block"
+        return "end of an indented block"
     v = tok.value
     return f"'{v}'" if len(v) < 40 else f"'{v[:37]}...'"
 
@@ -584,6 +587,39 @@ def _indented_line(text: str, line: int, col: int) -> Tuple[int, int]:
     return line, 1
 
 
+_HEADER = re.compile(r"([ \t]*)(tune|block[ \t]+(?:`[^`\n]*`|\w+))[ \t]*(?:#.*)?$")
+
+
+def _empty_header(text: str, line: int, tok_type: str):
+    """(line, col, message, header) where a syntax error at `line` is a `block NAME` or
+    `tune` header with nothing indented under it (the line before, not counting
+    comments and blank lines, is such a header and `line` is not deeper), else None."""
+    lines = text.splitlines()
+    if tok_type == "$END":
+        line = len(lines) + 1
+    elif tok_type in ("_DEDENT", "_NL"):  # the layout puts these at the header's line end
+        line += 1
+    k = min(line, len(lines) + 1) - 2  # the line before, 0-based
+    while k >= 0 and (not lines[k].strip() or lines[k].strip().startswith("#")):
+        k -= 1
+    if k < 0:
+        return None
+    m = _HEADER.fullmatch(lines[k])
+    if m is None:
+        return None
+    here = lines[line - 1] if 0 < line <= len(lines) else ""
+    if here.strip() and _width(here) > _width(m.group(1)):
+        return None  # the line under it is indented: some other error
+    head = m.group(2)
+    what = ("has no tune lines: indent them under it" if head == "tune"
+            else "has no rules: indent its settings and rules under it")
+    return k + 1, len(m.group(1)) + 1, f"'{head}' {what}", head
+
+
+def _width(s: str) -> int:
+    return len(s.expandtabs(8)) - len(s.expandtabs(8).lstrip())
+
+
 def _syntax_error(e: UnexpectedInput, smap: SourceMap, names) -> FzError:
     if isinstance(e, UnexpectedCharacters):
         ch = smap.text[e.pos_in_stream] if e.pos_in_stream < len(smap.text) else ""
@@ -597,6 +633,10 @@ def _syntax_error(e: UnexpectedInput, smap: SourceMap, names) -> FzError:
             line, col = len(lines), len(lines[-1]) + 1
         elif tok.type == "_INDENT":  # the layout emits it at the line end before it
             line, col = _indented_line(smap.text, line, col)
+        empty = _empty_header(smap.text, line, tok.type)
+        if empty is not None:
+            return smap.error(empty[2], line=empty[0], col=empty[1],
+                              width=max(1, len(empty[3])))
         what = _describe_token(tok)
         msg = f"unexpected {what}" + _expected(e.expected, names)
         width = max(1, len(tok.value)) if tok.type not in ("_NL", "$END", "_INDENT", "_DEDENT") else 1
