@@ -237,9 +237,19 @@ def test_source_is_deterministic_marked_and_free_of_parameter_values(flc2):
     src = kernel_source(m.system())
     assert src == k.source == kernel_source(fzc.load(RULES / "flc2.fz").system())
     lines = (RULES / "flc2.fz").read_text().splitlines()
+    head = next(i for i, ln in enumerate(lines, 1) if ln.startswith("system flc2"))
     rule3 = next(i for i, ln in enumerate(lines, 1) if ln.startswith("  rule 3:"))
-    assert f"# fz:{rule3} rule 3" in src
+    assert f"# fz:+{rule3 - head} rule 3" in src  # lines after the system's header
     assert "0.55" not in src and "450" not in src  # values live in theta, not in the code
+    # the same system further down its file (a header comment written above it, as
+    # `fzc tune` writes) is the same text: the same cached module, no new compile
+    moved = fzc.load_text("# tuned\n# by hand\n\n" + (RULES / "flc2.fz").read_text(), "m.fz")
+    assert kernel_source(moved.system()) == src
+    assert moved.compile().path == k.path
+    # a standalone export marks the file's own lines
+    from fzc.compile.export import export_source
+
+    assert f"# fz:{rule3} rule 3" in export_source(m, m.system())
 
 
 def _call_nb_text(src):

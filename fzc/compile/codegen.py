@@ -29,6 +29,7 @@ lines carry `# fz:LINE` marks back to the rule file.
 from __future__ import annotations
 
 import math
+import re
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from . import lower as L
@@ -1054,15 +1055,25 @@ def _reads_outputs(e) -> bool:
     return False
 
 
+_MARK = re.compile(r"# fz:(\d+)")
+
+
 def generate(low: L.Lowered, dtype: str = "float64", about: str = "",
              standalone: bool = False) -> str:
     """The module text of the kernels of `low` (deterministic: the same structure
     gives the same text). standalone: carry the helpers' source instead of
-    importing them from fzc."""
+    importing them from fzc, and mark the rule file's lines as they are (`# fz:35`);
+    else (the cached kernels, whose file name is the text's hash) as lines after the
+    system's header (`# fz:+5`), so that the same system further down a file (a
+    provenance header written above it, another system edited) is the same text,
+    and reuses the same machine code."""
     body = Generator(low, dtype).generate()
+    if not standalone:
+        body = _MARK.sub(lambda m: f"# fz:+{max(0, int(m[1]) - low.line)}", body)
     head = HEADER.format(
         title=f"fzc kernels for system {low.name} ({dtype}); generated, do not edit.",
-        about=about or f"Rule file line {low.line} (marks `# fz:LINE` below point into it).",
+        about=about or ("Marks `# fz:+N` below point N lines below the system's header "
+                        "line in its rule file."),
         inputs=", ".join(low.inputs) or "none",
         outputs=", ".join(o.name for o in low.outputs) or "none",
         n_params=low.n_params, dtype=dtype)
