@@ -92,9 +92,9 @@ def test_fll_round_trip_reproduces_fuzzylite(rel):
     fz = imported(rel)
     fll = interop.export_text(fz, "fll", rel + ".fz").text
     again = interop.import_text(fll, rel)
-    kernel = fzc.load_text(again.text).compile(
-        backend="reference" if rel in COMPILER_GAPS else "numba")
-    assert_matches(kernel, rel)
+    # the reference evaluator: what is checked is the text read back (the compiled
+    # kernel of the same system is test_compiled_kernel_reproduces_fuzzylite's)
+    assert_matches(fzc.load_text(again.text).compile(backend="reference"), rel)
     # and fuzzylite reads what was written, with the same results
     eng = fl.FllImporter().from_string(fll)
     header, rows = recorded(rel)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -245,6 +246,16 @@ def _damage(path, how):
     path.write_text(json.dumps(doc))
 
 
+@pytest.fixture(scope="module")
+def tuned_once(tmp_path_factory):
+    """A finished one-iteration run and its checkpoint (each damage test copies them:
+    the run takes seconds, fifteen of them a minute or two)."""
+    d = tmp_path_factory.mktemp("tuned")
+    code, text = run(*tune_args(d / "o.fz"))
+    assert code == 0, text
+    return d
+
+
 @pytest.mark.parametrize("how, message", [
     ("algorithm-int", ""),
     ("history-row", "history row 1 is not a row of iteration, evaluations, front_size"),
@@ -262,10 +273,10 @@ def _damage(path, how):
     ("objectives-nan", "objectives that are NaN"),
     ("no-state", "no 'state'"),
 ])
-def test_a_damaged_checkpoint_is_refused(tmp_path, how, message):
+def test_a_damaged_checkpoint_is_refused(tuned_once, tmp_path, how, message):
+    for f in tuned_once.iterdir():  # the run's files, in a folder of this test's own
+        shutil.copy2(f, tmp_path / f.name)
     out = tmp_path / "o.fz"
-    code, text = run(*tune_args(out))
-    assert code == 0, text
     ck = tmp_path / "o.checkpoint.json"
     _damage(ck, how)
     before = ck.read_bytes()
