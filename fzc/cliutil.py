@@ -3,6 +3,7 @@ codes without tracebacks, reading inputs, and writing files atomically."""
 
 from __future__ import annotations
 
+import errno
 import functools
 import glob
 import math
@@ -56,15 +57,36 @@ def guarded(code_on_error: int = 1):
                 devnull = os.open(os.devnull, os.O_WRONLY)
                 os.dup2(devnull, sys.stdout.fileno())
                 sys.exit(141)
+            except OSError as e:
+                if e.errno not in _WRITE_ERRNOS:
+                    _internal(e)
+                # the disk (or the terminal's device) took no more: stdout or a file
+                # full (`> /dev/full`), its device failing. Not a bug of ours: say
+                # so, and point stdout at /dev/null, so that the last flush is quiet
+                try:
+                    click.echo(f"fzc: error: cannot write: {e.strerror or e}", err=True)
+                except Exception:
+                    pass
+                devnull = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(devnull, sys.stdout.fileno())
+                sys.exit(code_on_error)
             except Exception as e:  # a bug of ours: say so in one line, no traceback
-                click.echo(f"fzc: internal error: {type(e).__name__}: {e}", err=True)
-                if os.environ.get("FZC_DEBUG"):
-                    raise
-                sys.exit(3)
+                _internal(e)
 
         return wrapper
 
     return deco
+
+
+_WRITE_ERRNOS = (errno.ENOSPC, errno.EIO, errno.EDQUOT, errno.EFBIG, errno.EROFS)
+
+
+def _internal(e: BaseException):
+    """A bug of ours: one line, no traceback (FZC_DEBUG=1: the traceback); exit 3."""
+    click.echo(f"fzc: internal error: {type(e).__name__}: {e}", err=True)
+    if os.environ.get("FZC_DEBUG"):
+        raise e
+    sys.exit(3)
 
 
 class FiniteFloatRange(click.FloatRange):

@@ -207,6 +207,19 @@ def test_a_reader_that_goes_away_stops_fzc_quietly(args):
     assert err == "", err
 
 
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+@pytest.mark.parametrize("args", [["compile", str(RULES / "flc2.fz")], ["fmt", "-"]])
+def test_a_full_stdout_is_an_error_not_a_bug(args):
+    """`fzc ... > /dev/full`: the disk took no more; one line and exit 1, not an
+    internal error (exit 3), and nothing from the interpreter's last flush."""
+    with open("/dev/full", "w") as full:
+        r = subprocess.run([sys.executable, "-m", "fzc"] + args, cwd=RULES.parent,
+                           input=(RULES / "flc2.fz").read_text(), stdout=full,
+                           stderr=subprocess.PIPE, text=True, timeout=120)
+    assert r.returncode == 1, r.stderr
+    assert r.stderr == "fzc: error: cannot write: No space left on device\n", r.stderr
+
+
 def test_files_written_atomically_get_an_ordinary_mode(tmp_path):
     from fzc.cliutil import write_atomic
 
