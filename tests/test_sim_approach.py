@@ -307,3 +307,44 @@ def test_the_map_draws_the_lanes_ring():
     assert radii("") == [5.0]  # the arrival circle
     assert radii('approach = "lanes"\nlane_ring = 20\n') == [5.0, 20.0]
     assert radii('approach = "lanes"\nlane_ring = 20\nlane_hold = 9\n') == [5.0, 9.0, 20.0]
+
+
+def test_a_robot_that_turns_on_the_spot_finds_its_lane(ctl):
+    """omega_max dt of 15 rad (30 rad/s, or a value in deg/s written as rad/s): the
+    turn-in window before the lane was the turning radius over the ring's, 0.006 rad,
+    narrower than a step round the ring, and a robot stepped past it for ever, rocking
+    about a ring point; the window is now at least a step wide."""
+    from fzc.sim.stack import apply
+
+    text = ("[world]\nsize = [100, 100]\nmax_steps = 400\n[robot]\nomega_max = OMEGA\n"
+            "[scenario]\ntarget = [80, 80]\nstarts = [[10, 10, 0.785], [20, 10, 0.785]]\n")
+    for omega in (0.349, 30.0):
+        w = apply(parse_world(text.replace("OMEGA", str(omega)), "w.toml"), "fzc")
+        res = run_episode(w, ctl, Options(), record=False)
+        assert all(r.arrived_step is not None for r in res.robots), omega
+        assert res.arrival_spread < 2.0, omega
+
+
+@pytest.mark.parametrize("size, target, why", [
+    (8, 6.5, "ring round the target is wider than the box's diagonal"),
+    (10, 8, "no lane from the target out past their 12 m ring is clear"),
+])
+def test_fzcs_stack_runs_the_point_approach_where_its_lanes_do_not_fit(ctl, size, target, why):
+    """A box too small for the lanes' ring: robots made for ring points outside it and
+    never arrived. fzc's stack runs the point approach there, with a warning; a world
+    that says approach = "lanes" keeps them (and its checks)."""
+    from fzc.sim.stack import apply, lanes_misfit
+
+    text = (f"[world]\nsize = [{size}, {size}]\nmax_steps = 200\n[scenario]\n"
+            f"target = [{target}, {target}]\nstarts = [[1, 1, 0.785]]\n")
+    w = parse_world(text, "w.toml")
+    assert why in lanes_misfit(w)
+    run = apply(w, "fzc")
+    assert run.scenario.approach == "point" and run.scenario.lane_hold == 0.0
+    (d,) = run.warnings
+    assert d.severity == "warning" and why in d.message and "point approach" in d.message
+    assert run_episode(run, ctl, Options(), record=False).robots[0].arrived_step is not None
+    # a roomy box keeps the lanes, with no warning
+    roomy = parse_world(text.replace(f"[{size}, {size}]", "[100, 100]"), "w.toml")
+    assert lanes_misfit(roomy) is None
+    assert apply(roomy, "fzc").scenario.approach == "lanes" and apply(roomy, "fzc").warnings == ()

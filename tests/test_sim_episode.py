@@ -696,3 +696,25 @@ def test_guard_robots_needs_a_guard(ctl):
 
     with pytest.raises(FzError, match="guard_robots needs a guard distance > 0"):
         run_episode(world(), ctl, Options(guard_robots=True))
+
+
+def test_a_recording_that_would_not_fit_in_memory_is_an_error_at_max_steps(ctl, monkeypatch):
+    """The records are sized for the step cap before the episode runs: where they would
+    not fit, an error at [world] max_steps names the size, instead of a MemoryError (or
+    the kernel's out-of-memory killer); without records the episode runs."""
+    from fzc.errors import FzError
+    from fzc.sim import scenario
+
+    text = ("[world]\nsize = [100, 100]\nmax_steps = 50\n"
+            "[scenario]\ntarget = [80, 80]\nstarts = [[10, 10, 0.785], [20, 10, 0.785]]\n")
+    w = parse_world(text, "w.toml")
+    monkeypatch.setattr(scenario, "_available_memory", lambda: 1000)
+    with pytest.raises(FzError) as e:
+        run_episode(w, ctl)
+    msg = str(e.value)
+    assert msg.startswith("w.toml:3: error: [world] max_steps: recording the episode "
+                          "(2 robots, up to 50 steps) needs"), msg
+    assert "GiB are free" in msg
+    assert run_episode(w, ctl, record=False).steps > 0
+    monkeypatch.setattr(scenario, "_available_memory", lambda: None)  # not known: tried
+    assert run_episode(w, ctl).robots[0].trajectory.shape[1] == 3

@@ -121,6 +121,12 @@ def test_shipped_worlds_match_the_paper():
      "    hint: did you mean 'center'?"),
     ("[scenario]\ntarget = [90, 90]\nstart = [[10, 10, 0]]\n",
      "w.toml:3: error: [scenario]: unknown key 'start'"),
+    # ... but a key of the table's own is no typo of the missing one ('starts' is as near
+    # to 'target' as difflib's cutoff)
+    ("[scenario]\nstarts = [[10, 10, 0]]\n", "w.toml:1: error: [scenario]: missing key 'target'"),
+    ("[scenario]\nstarts = [[10, 10, 0]]\ntargt = [5, 5]\n",
+     "w.toml:3: error: [scenario]: unknown key 'targt'\n    targt = [5, 5]\n"
+     "    hint: did you mean 'target'?"),
     # values shown as TOML writes them, the whole point where one element is bad
     ("[[obstacle]]\ntype = \"polygon\"\npoints = [[30, 30], [50, \"a\"], [50, 50]]\n" + MINIMAL,
      'w.toml:3: error: [[obstacle]] 1 points: expected [x, y] (element 2), got [50, "a"]'),
@@ -289,6 +295,8 @@ def test_integers_beyond_64_bits_are_errors_at_their_line():
     (BOX + "dt = 100\n" + SC, "w.toml:3: error: [world] dt: one step at the top speed "
      "(1.5 x 1 m/s x 100 s = 150 m) is longer than the lidar's range (80 m)"),
     (BOX + "[robot]\nspeed = 200\n" + SC, "w.toml:4: error: [robot] speed: one step at the top"),
+    # the range alone written: the error is at it, not at a dt the file does not have
+    (BOX + "[lidar]\nrange = 0.5\n" + SC, "w.toml:4: error: [lidar] range: one step at the top"),
     (BOX + "[[generate]]\ncount = 2\nshape = \"circle\"\nvertices = [3, 4]\n" + SC,
      "w.toml:6: error: [[generate]] 1 vertices: 'vertices' does not apply to circle clutter"),
     (BOX + TRI + SC.replace("[180, 180]", "[120, 120]"),
@@ -322,6 +330,10 @@ def test_coarse_steps_warn_and_fine_ones_do_not():
     assert parse_world(MINIMAL).warnings == ()
     assert parse_world("[world]\nsize = [100, 200]\n" + MINIMAL.replace(
         "[scenario]", "[robot]\nspeed = 2\n[scenario]")).warnings[0].line == 4
+    # a radius alone made too small: the warning is at it
+    (d,) = parse_world("[robot]\nradius = 0.3\n" + MINIMAL, "w.toml").warnings
+    assert d.line == 2 and "[robot] radius: one step" in d.render()
+    assert "or a larger radius" in d.render()
 
 
 def test_an_obstacle_wholly_outside_the_box_is_a_warning():

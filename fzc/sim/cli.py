@@ -161,8 +161,9 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     echo_diags(w.warnings)
     ctl = Controllers.from_dir(rdir)
     res = run_episode(w, ctl, opts, record=bool(json_out or plot_out))
-    say(f"{w.name}: {w.n_robots} robots, rules {rdir}, stack {stack}, switch {switch}, "
-               f"FLC2 {'off' if no_coordination else 'on'}, seed {w.seed}"
+    say(f"{w.name}: {w.n_robots} robot{'' if w.n_robots == 1 else 's'}, rules {rdir}, "
+               f"stack {stack}, switch {switch}, FLC2 {'off' if no_coordination else 'on'}, "
+               f"seed {w.seed}"
                + (f", escape after {opts.escape_after} steps" if opts.escape_after else "")
                + (f", giving way within {give_way:g} m" if give_way else "")
                + (f", avoiding at v0 within {opts.slow_within:g} m" if opts.slow_within

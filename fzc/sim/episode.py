@@ -219,8 +219,10 @@ def _guarded(w, t, i, X, Y, H, turn, Li, x1, y1, h1, ds, guard, blk, u, Ls, robo
 @_nb
 def _turn_aside(w, i, H, turn, Li, blk):
     """The heading of a robot whose move is not made: turned in place at the most it
-    can, to the side its controller turned to (the side with more room when it asked
-    for no turn), keeping that side while it stays blocked."""
+    can, but no more than a quarter turn (a robot that can turn further in a step,
+    omega_max dt > pi / 2, would turn back, or past pi to the other side), to the side
+    its controller turned to (the side with more room when it asked for no turn),
+    keeping that side while it stays blocked."""
     if blk[i] == 0:
         if turn > 1e-9:
             blk[i] = 1
@@ -234,7 +236,7 @@ def _turn_aside(w, i, H, turn, Li, blk):
                 right += Li[j]
                 lft += Li[S - 1 - j]
             blk[i] = 1 if lft >= right else -1
-    return robots.wrap(H[i] + blk[i] * w.max_turn)
+    return robots.wrap(H[i] + blk[i] * min(w.max_turn, 0.5 * math.pi))
 
 
 @_nb
@@ -449,8 +451,11 @@ def _episode(w, o, thA, auxA, thS, auxS, th2, aux2, resf, resi, traj, scan, spd_
     lane_lead = 0.0
     lead_t = 0.0
     if lanes:  # turn in a turning radius (at the top speed) before the lane (lane_hold
-        # with guard_robots and tight lanes: at most LEAD_SHARE of their least gap, `lead_t`)
-        lane_lead = min(math.pi / 4, coordinator.ALPHA_HI * w.v0 * w.dt / w.max_turn / w.lane_ring)
+        # with guard_robots and tight lanes: at most LEAD_SHARE of their least gap, `lead_t`),
+        # and no less than a step: a robot that turns on the spot (omega_max dt > 1 rad)
+        # would step past so narrow a window on the ring, and rock about it for ever
+        top = coordinator.ALPHA_HI * w.v0 * w.dt
+        lane_lead = min(math.pi / 4, max(top / w.max_turn, top) / w.lane_ring)
     phi = np.zeros(n)
     inb = np.zeros(n, np.bool_)
     free = np.ones(approach.BEARINGS, np.bool_)

@@ -62,8 +62,12 @@ def _show(v) -> str:
 class Table:
     """One table of the world file (`name`, `index` for arrays of tables)."""
 
-    def __init__(self, src: Source, data: Any, name: str, index: int = 0, label: str = ""):
+    def __init__(self, src: Source, data: Any, name: str, index: int = 0, label: str = "",
+                 keys: Sequence[str] = ()):
+        """keys: the table's keys, where a missing one must not be taken for a typo of
+        another (a [scenario] without `target` but with `starts`)."""
         self.src, self.name, self.index = src, name, index
+        self.keys = frozenset(keys)
         self.label = label or f"[{name}]"
         if not isinstance(data, dict):
             got = (f"an array of tables (write [{name}], not [[{name}]])"
@@ -101,7 +105,8 @@ class Table:
         if key not in self.data:
             if default is REQUIRED:
                 near = difflib.get_close_matches(
-                    key, [k for k in self.data if k not in self._used], n=1, cutoff=0.6)
+                    key, [k for k in self.data if k not in self._used and k not in self.keys],
+                    n=1, cutoff=0.6)
                 if near:  # `centre = ...` for center: the typo, not "missing center"
                     raise self.src.error(f"{self.label}: unknown key '{near[0]}'",
                                          self.src.lines.find_key(self.name, self.index, near[0])

@@ -314,11 +314,46 @@ def _unit_diag(mod, out, message: str) -> Diagnostic:
                           width=len(out.unit))
 
 
-def _records(P: int, T: int, n: int, S: int, record: bool):
+def _available_memory() -> Optional[int]:
+    """Bytes of memory free for a new allocation (Linux's MemAvailable), or None."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def _records(P: int, T: int, n: int, S: int, record: bool, world=None):
+    """The episode's records (poses, scans, speeds, behaviours), sized for the step cap:
+    refused with an error at [world] max_steps where they would not fit in memory."""
     T1 = T + 1 if record else 0
-    return (np.full((P, T1, n, 3), np.nan), np.full((P, T if record else 0, n, S), np.nan),
-            np.full((P, T if record else 0, n), np.nan),
-            np.full((P, T if record else 0, n), -1, dtype=np.int64))
+    if record:
+        need = 8 * P * (T1 * n * 3 + T * n * (S + 2))
+        free = _available_memory()
+        if free is not None and need > free:
+            _too_big(world, need, free)
+    try:
+        return (np.full((P, T1, n, 3), np.nan), np.full((P, T if record else 0, n, S), np.nan),
+                np.full((P, T if record else 0, n), np.nan),
+                np.full((P, T if record else 0, n), -1, dtype=np.int64))
+    except MemoryError:
+        _too_big(world, 8 * P * (T1 * n * 3 + T * n * (S + 2)), None)
+
+
+def _too_big(world, need: int, free: Optional[int]):
+    from .toml_lines import TomlLines
+
+    text = getattr(world, "text", None)
+    line = (TomlLines(text).key("world", 0, "max_steps") if text else 0) or 0
+    have = f", and {free / 2**30:.3g} GiB are free" if free is not None else ""
+    raise FzError(Diagnostic(
+        f"[world] max_steps: recording the episode ({world.n_robots} robots, up to "
+        f"{world.max_steps} steps) needs {need / 2**30:.3g} GiB of memory{have}",
+        getattr(world, "path", None), line,
+        hint="fewer max_steps, or run it without --json and --plot (nothing recorded)"))
 
 
 def _run(world, ctl: Controllers, ThA, ThS, Th2, options: Optional[Options], record: bool):
@@ -338,7 +373,7 @@ def _run(world, ctl: Controllers, ThA, ThS, Th2, options: Optional[Options], rec
     resf = np.zeros((P, n, N_F))
     resi = np.zeros((P, n, N_I), dtype=np.int64)
     steps = np.zeros(P, dtype=np.int64)
-    rec = _records(P, world.max_steps, n, world.lidar.sectors, record)
+    rec = _records(P, world.max_steps, n, world.lidar.sectors, record, world)
     if P == 1:
         ep.serial(w, o, ThA, ThS, Th2, resf, resi, steps, *rec)
     else:

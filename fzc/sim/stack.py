@@ -81,11 +81,37 @@ def ring_for(world) -> float:
     return float(max(world.scenario.lane_ring, math.ceil(lanes_turn_floor(world))))
 
 
+def lanes_misfit(world) -> Optional[str]:
+    """Why fzc's lanes (with `ring_for`'s ring) cannot run in this world, or None:
+    a ring wider than the box's diagonal (the bound a written `lane_ring` is held
+    to), or no lane open at the start (every lane's line from the target out past
+    the ring crosses a wall or an obstacle: a box too small for the ring)."""
+    import numpy as np
+
+    from .approach import BEARINGS, free_bearings
+    from .world_check import with_approach
+
+    sc = world.scenario
+    ring = ring_for(world)
+    diagonal = math.hypot(*world.size)
+    if ring > diagonal:
+        return (f"their {ring:g} m ring round the target is wider than the box's diagonal "
+                f"({diagonal:.4g} m)")
+    w = with_approach(replace(world, scenario=replace(sc, lane_ring=ring)), "lanes", 0.0)
+    free = np.ones(BEARINGS, np.bool_)
+    free_bearings(w.arrays, 0, sc.target[0], sc.target[1], free)
+    if not free.any():
+        return (f"no lane from the target out past their {ring:g} m ring is clear of the "
+                f"walls and obstacles")
+    return None
+
+
 def apply(world, stack: str, approach: Optional[str] = None, hold: Optional[float] = None,
           see_robots: Optional[bool] = None):
     """The world as `stack` runs it, with `fzc sim`'s --approach, --lane-hold and
     --see-robots (None: not given) replacing both the stack's choice and the world's
-    keys. Under fzc's stack a world silent on `approach` runs lanes, one silent on
+    keys. Under fzc's stack a world silent on `approach` runs lanes where they fit
+    (`lanes_misfit`; else the point approach, with a warning), one silent on
     `lane_ring` gets `ring_for` (always wider than d_miss), and one silent on
     `lane_hold` waits `hold_for` out."""
     from .world_check import with_approach
@@ -94,7 +120,18 @@ def apply(world, stack: str, approach: Optional[str] = None, hold: Optional[floa
         keys = _scenario_keys(world)
         sc = world.scenario
         if approach is None and "approach" not in keys:
-            approach = "lanes"
+            why = lanes_misfit(world)
+            if why is None:
+                approach = "lanes"
+            else:  # the point approach the file says, and a word on why
+                from ..errors import Diagnostic
+
+                note = Diagnostic(f"fzc's stack runs the point approach here: its lanes do "
+                                  f"not fit this world ({why})", world.path,
+                                  severity="warning",
+                                  hint='set [scenario] approach = "point" to silence this, '
+                                       'or a lane_ring that fits')
+                world = replace(world, warnings=world.warnings + (note,))
         if (approach or sc.approach) == "lanes":
             if "lane_ring" not in keys:
                 world = replace(world, scenario=replace(sc, lane_ring=ring_for(world)))

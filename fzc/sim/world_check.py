@@ -53,15 +53,17 @@ def build(data: dict, src: Source, seed: Optional[int]) -> World:
                                   unit="rad/s"))
     r.done()
 
-    lidar = _lidar(Table(src, data.get("lidar", {}), "lidar"))
-    warnings = _check_step(src, w, r, dt, robot, lidar)
+    lt = Table(src, data.get("lidar", {}), "lidar")
+    lidar = _lidar(lt)
+    warnings = _check_step(src, w, r, lt, dt, robot, lidar)
     obstacles = [_obstacle(Table(src, o, "obstacle", i, f"[[obstacle]] {i + 1}"))
                  for i, o in enumerate(_array(src, data, "obstacle"))]
     clutter = [_clutter(Table(src, g, "generate", i, f"[[generate]] {i + 1}"), size)
                for i, g in enumerate(_array(src, data, "generate"))]
     if "scenario" not in data:
         raise src.error("missing table [scenario] (target and starts)", 1)
-    scenario = _scenario(Table(src, data["scenario"], "scenario"), max_steps, size)
+    scenario = _scenario(Table(src, data["scenario"], "scenario", keys=SCENARIO_KEYS),
+                         max_steps, size)
 
     world = World(name=name, size=size, scenario=scenario, dt=dt, max_steps=max_steps,
                   seed=seed, robot=robot, lidar=lidar, obstacles=tuple(obstacles),
@@ -74,25 +76,36 @@ def build(data: dict, src: Source, seed: Optional[int]) -> World:
     return replace(world, warnings=world.warnings + warned) if warned else world
 
 
-def _check_step(src: Source, w: Table, r: Table, dt: float, robot: Robot, lidar: Lidar):
+def _check_step(src: Source, w: Table, r: Table, lt: Table, dt: float, robot: Robot,
+                lidar: Lidar):
     """One step at FLC2's top speed (1.5 v0 dt): refused when longer than the lidar's
     range (the robot would move further than it sees), a warning when at least the
-    robot's diameter (robots and thin walls can pass through each other unseen)."""
+    robot's diameter (robots and thin walls can pass through each other unseen). The
+    message is at the key written: dt or speed (the one further from its default),
+    else the lidar's range or the robot's radius, which the file set alone."""
     step = ALPHA_HI * robot.speed * dt
     # blame the key written further from its default
     t = r if r.has("speed") and (not w.has("dt") or robot.speed >= dt / 0.5) else w
     key = "speed" if t is r else "dt"
+    moved = w.has("dt") or r.has("speed")
     what = (f"one step at the top speed ({ALPHA_HI:g} x {robot.speed:g} m/s x {dt:g} s = "
             f"{step:.3g} m)")
     if step > lidar.range:
+        if not moved and lt.has("range"):
+            t, key = lt, "range"
         raise t.fail(key, f"{what} is longer than the lidar's range ({lidar.range:g} m): "
                           f"the robots would move further than they see",
-                     hint="a smaller dt or speed")
+                     hint="a smaller dt or speed" + (", or a longer range" if key == "range"
+                                                     else ""))
     if step >= 2 * robot.radius:
+        if not moved and r.has("radius"):
+            t, key = r, "radius"
         return (replace(t.fail(key, f"{what} is at least the robot's diameter "
                                     f"({2 * robot.radius:g} m): robots and thin obstacles "
                                     f"can pass through each other between steps",
-                               hint="a smaller dt or speed").diagnostics[0],
+                               hint="a smaller dt or speed" + (
+                                   ", or a larger radius" if key == "radius" else "")
+                               ).diagnostics[0],
                         severity="warning"),)
     return ()
 
@@ -190,6 +203,10 @@ def _clutter(t: Table, size) -> Clutter:
                 clearance=t.num("clearance", 10.0, lo=0, unit="m"), line=t.line(None))
     t.done()
     return c
+
+
+SCENARIO_KEYS = ("target", "d_miss", "starts", "retarget", "approach", "lane_ring", "lane_gap",
+                 "lane_hold", "lane_wait")
 
 
 def _scenario(t: Table, max_steps: int, size) -> Scenario:
