@@ -677,6 +677,19 @@ class _SystemDiff:
         if kept_old != kept_new:
             self.emit((-1,), "variable", "input order", ", ".join(kept_old),
                       ", ".join(kept_new), "changed")
+        # inputs declared together share their terms (one set of parameters, named by
+        # the first): a shared set split into sets of their own, or joined, is meaning
+        for n in b.input_names:
+            o = inv.get(n, n)
+            da, db = self.a.decl.get(o), self.b.decl.get(n)
+            if o not in a.input_names or not (getattr(da, "terms", None)
+                                              and getattr(db, "terms", None)):
+                continue
+            pa, pb = self.names.v(self.a.primary(o)), self.b.primary(n)
+            if pa != pb:
+                self.emit(self._body_pos(self.b, db), "variable", n,
+                          "its own terms" if pa == n else f"the terms of {pa}",
+                          "its own terms" if pb == n else f"the terms of {pb}", "changed")
         # output order too: the kernel's outputs and eval's columns follow it, and a
         # formula term reads the outputs declared before it at their final values
         old = [self.names.v(n) for n in a.output_names]

@@ -813,6 +813,32 @@ def test_input_order_is_meaning():
         ("variable", "input order", "D1, L1, L2, input", "D1, L2, L1, input", "changed")]
 
 
+def test_inputs_that_share_terms_and_no_longer_do_are_a_change():
+    # `input a, b` declares one set of terms, parameters a.lo.*, for both
+    shared = """\
+system s: tsk 0
+  input a, b in [0, 1]
+    lo = ramp(1, 0)
+  output y in [0, 1]
+  rule 1: if a is lo and b is lo then y = 1
+  tune
+    a.lo.*
+"""
+    split = shared.replace("  input a, b in [0, 1]\n    lo = ramp(1, 0)\n",
+                           "  input a in [0, 1]\n    lo = ramp(1, 0)\n"
+                           "  input b in [0, 1]\n    lo = ramp(1, 0)\n")
+    assert rows(shared, split) == [
+        ("variable", "b", "the terms of a", "its own terms", "changed")]
+    assert rows(split, shared) == [
+        ("variable", "b", "its own terms", "the terms of a", "changed")]
+    # inputs that share a domain's terms share them however they are declared
+    dom = "  domain d in [0, 1]\n    lo = ramp(1, 0)\n"
+    one = shared.replace("  input a, b in [0, 1]\n    lo = ramp(1, 0)\n", dom + "  input a, b: d\n")
+    two = shared.replace("  input a, b in [0, 1]\n    lo = ramp(1, 0)\n",
+                         dom + "  input a: d\n  input b: d\n").replace("a.lo.*", "d.lo.*")
+    assert rows(one.replace("a.lo.*", "d.lo.*"), two) == []
+
+
 def _evaluate(text, a):
     """The outputs of a one-input system at `a`, by name (reference kernel)."""
     k = fzc.load_text(text).compile(backend="reference")
