@@ -94,6 +94,16 @@ def _ordered(block: ir.Block) -> bool:
                for st in getattr(block, "settings", ()))
 
 
+def _stateful(system: ir.System) -> bool:
+    """Whether one evaluation can depend on the one before: a held output (`hold: yes`),
+    or a `formula` term, which may read the outputs of the evaluation before."""
+    for d in (*system.input_decls, *system.outputs):
+        if any(t.kind == "formula" for t in d.terms):
+            return True
+    return any(st.key == "hold" and st.value == "yes" for o in system.outputs
+               for st in o.settings)
+
+
 def _reads_degrees(system: ir.System) -> bool:
     """Whether a rule's condition reads an (enabled) numeric output's degree."""
     outs = {o.name for o in system.outputs if not o.classes and not any(
@@ -1154,19 +1164,34 @@ class _SystemDiff:
     def expects(self):
         """Expect lines in order: a difflib alignment of their meanings.
 
-        Their order is meaning (a held output carries from one line to the
-        next), so a line that moved is removed and added.
+        Where one evaluation can depend on the one before (`_stateful`: a held
+        output carries from one line to the next) their order is meaning, so a
+        line that moved is removed and added; elsewhere each line is a test of
+        its own, and identical lines pair wherever they stand.
         """
         old, new = self.a.system.expects, self.b.system.expects
         ko = [self._expect_key(x, "old") for x in old]
         kn = [self._expect_key(x, "new") for x in new]
-        sm = difflib.SequenceMatcher(None, ko, kn, autojunk=False)
+        ia, ib = list(range(len(old))), list(range(len(new)))
+        if not (_stateful(self.a.system) or _stateful(self.b.system)):
+            left: Dict[object, List[int]] = {}
+            for i, k in enumerate(ko):
+                left.setdefault(k, []).append(i)
+            paired = set()
+            for j, k in enumerate(kn):
+                if left.get(k):
+                    paired.add(left[k].pop(0))
+                    ib.remove(j)
+            ia = [i for i in ia if i not in paired]
+        sm = difflib.SequenceMatcher(None, [ko[i] for i in ia], [kn[j] for j in ib],
+                                     autojunk=False)
         for op, i1, i2, j1, j2 in sm.get_opcodes():
             if op == "equal":
                 continue
             both = min(i2 - i1, j2 - j1) if op == "replace" else 0
-            pairs = [(i1 + k, j1 + k) for k in range(both)]
-            self._lines("expect", old, new, pairs, range(j1 + both, j2), range(i1 + both, i2),
+            pairs = [(ia[i1 + k], ib[j1 + k]) for k in range(both)]
+            self._lines("expect", old, new, pairs, [ib[j] for j in range(j1 + both, j2)],
+                        [ia[i] for i in range(i1 + both, i2)],
                         lambda e: self._body_pos(self.b, e), lambda e: self._body_pos(self.a, e),
                         _expect_text)
 

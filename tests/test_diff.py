@@ -1071,6 +1071,25 @@ def test_expect_lines_changed_and_added():
     assert got[1][3] == "D1 = 1, L1 = 3, L2 = 4, `input` = -5 -> b is avoid"
 
 
+def test_expect_lines_in_another_order_are_no_change_unless_one_evaluation_feeds_the_next():
+    a = TUNE.split("  tune\n")[0] + ("  expect x = 0 -> y ~ 0.2 +- 0.1\n"
+                                     "  expect x = 1 -> y ~ 0.8 +- 0.1\n")
+    swapped = TUNE.split("  tune\n")[0] + ("  expect x = 1 -> y ~ 0.8 +- 0.1\n"
+                                           "  expect x = 0 -> y ~ 0.2 +- 0.1\n")
+    assert rows(a, swapped) == []
+    # one line more, one changed: reported at their places
+    more = swapped + "  expect x = 0.5 -> y ~ 0.5\n"
+    assert [r[1:] for r in rows(a, more)] == [("#3", None, "x = 0.5 -> y ~ 0.5", "added")]
+    changed = swapped.replace("y ~ 0.2 +- 0.1", "y ~ 0.3 +- 0.1")
+    assert [r[1:] for r in rows(a, changed)] == [
+        ("#2", "x = 0 -> y ~ 0.2 +- 0.1", "x = 0 -> y ~ 0.3 +- 0.1", "changed")]
+    # a held output carries from one line to the next: there order is meaning
+    held = a.replace("  output y in [0, 1]\n", "  output y in [0, 1]\n    hold: yes\n")
+    held_swapped = swapped.replace("  output y in [0, 1]\n",
+                                   "  output y in [0, 1]\n    hold: yes\n")
+    assert [r[4] for r in rows(held, held_swapped)] == ["added", "removed"]
+
+
 def test_tune_lines():
     b = edit(("fix dist.near.*", "fix dist.far.*\n    dist.near.* in range"))
     assert rows(BASE, b) == [
