@@ -44,6 +44,18 @@ class _LazyGroup(click.Group):
         return super().get_command(ctx, name)
 
 
+def _load(path: str):
+    """A rule file, or `-`: standard input (named <stdin> in messages)."""
+    from .module import load, load_text
+
+    return load_text(_read_text("-"), "<stdin>") if path == "-" else load(path)
+
+
+def _one_stdin(command: str, files) -> None:
+    if list(files).count("-") > 1:
+        raise FzError(f"fzc {command}: '-' (standard input) given more than once")
+
+
 def _count(n: int, word: str) -> str:
     return f"{n} {word}{'s' * (n != 1)}"
 
@@ -62,13 +74,13 @@ def main():
 @click.option("-q", "--quiet", is_flag=True, help="Print only problems.")
 @guarded(1)
 def check(files, quiet):
-    """Check FILES for errors and warnings (exit 1 if any file has an error)."""
-    from .module import load
-
+    """Check FILES for errors and warnings (exit 1 if any file has an error); `-` reads
+    standard input."""
+    _one_stdin("check", files)
     bad = 0
     for f in expand_paths(files):
         try:
-            m = load(f)
+            m = _load(f)
         except FzError as e:
             _echo_diags(e.diagnostics)
             bad += 1
@@ -76,7 +88,7 @@ def check(files, quiet):
         _echo_diags(m.warnings)
         if not quiet:
             n = len(m.systems)
-            click.echo(f"{f}: ok ({n} system{'s' if n != 1 else ''})")
+            click.echo(f"{m.path}: ok ({n} system{'s' if n != 1 else ''})")
     sys.exit(1 if bad else 0)
 
 
@@ -250,12 +262,12 @@ def eval_(file, system_name, input_path):
 def test_(files, verbose):
     """Run the `expect` lines of FILES; exit 1 if any fails."""
     from .expect import run_expects
-    from .module import load
 
+    _one_stdin("test", files)
     passed = failed = 0
     for f in expand_paths(files):
         try:
-            m = load(f)
+            m = _load(f)
         except FzError as e:
             _echo_diags(e.diagnostics)
             failed += 1
@@ -289,9 +301,8 @@ def compile_(files, system_name, output, emit_source, dtype):
     """Check FILES, compile their systems and print a summary of each.
 
     With -o or --emit-source: one FILE and one system (--system when FILE has
-    several); the summary then goes to stderr.
+    several); the summary then goes to stderr. `-` reads standard input.
     """
-    from .module import load
     from .summary import summarize
 
     if system_name and len(files) > 1:
@@ -304,7 +315,7 @@ def compile_(files, system_name, output, emit_source, dtype):
         if len(paths) != 1:
             raise FzError(f"-o and --emit-source take one FILE, not {len(paths)}")
         refuse_overwrite(output, paths)
-        m = load(paths[0])
+        m = _load(paths[0])
         _echo_diags(m.warnings)
         s = m.system(system_name)
         if emit_source:
@@ -317,17 +328,18 @@ def compile_(files, system_name, output, emit_source, dtype):
         click.echo(f"{paths[0]}: {summarize(m, s)}" + (f" -> {output}" if output else ""),
                    err=True)
         return
+    _one_stdin("compile", files)
     bad = 0
     for f in expand_paths(files):
         try:
-            m = load(f)
+            m = _load(f)
             _echo_diags(m.warnings)
             systems = [m.system(system_name)] if system_name else list(m.systems)
             if not systems:
-                click.echo(f"{f}: no system to compile")
+                click.echo(f"{m.path}: no system to compile")
             for s in systems:
                 m.compile(s.name, dtype=dtype).warm()
-                click.echo(f"{f}: {summarize(m, s)}")
+                click.echo(f"{m.path}: {summarize(m, s)}")
         except FzError as e:
             _echo_diags(e.diagnostics)
             bad += 1

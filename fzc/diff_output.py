@@ -70,6 +70,10 @@ def _load(path: str, label: str) -> ir.File:
     from .parse import decode, parse
     if path == "/dev/null":
         return ir.File(())
+    if path == "-":  # standard input
+        import sys
+
+        return parse(decode(sys.stdin.buffer.read(), "<stdin>"), "<stdin>")
     try:
         with open(path, "rb") as f:
             data = f.read()
@@ -81,6 +85,8 @@ def _load(path: str, label: str) -> ir.File:
 def main_diff(a_path: str, b_path: str) -> Tuple[str, int]:
     """For `fzc diff A B`: (text, exit code 0 same meaning / 1 differs / 2 error)."""
     try:
+        if a_path == b_path == "-":
+            raise FzError("fzc diff: '-' (standard input) given for both files")
         fa, fb = _load(a_path, a_path), _load(b_path, b_path)
     except FzError as e:
         return e.render() + "\n", 2

@@ -350,3 +350,20 @@ def test_the_entry_point_keeps_clicks_exit_codes(argv, code, out, capsys):
         entry(argv)
     got = capsys.readouterr()
     assert e.value.code == code and out in got.out + got.err
+
+
+def test_check_compile_test_and_diff_read_standard_input_for_a_dash():
+    text = (RULES / "flc2.fz").read_text()
+    r = run("check", "-", input=text)
+    assert r.exit_code == 0 and r.output == "<stdin>: ok (1 system)\n", r.output
+    r = run("compile", "-", input=text)
+    assert r.exit_code == 0 and r.output.startswith("<stdin>: system flc2 (tsk 0)"), r.output
+    r = run("check", "-", input="system s: tsk 0\n  input x in [1, 0]\n")
+    assert r.exit_code == 1 and "<stdin>:2:11: error: inverted range" in r.output, r.output
+    r = run("diff", "-", str(RULES / "flc2.fz"), input=text)
+    assert r.exit_code == 0 and "(no semantic change)" in r.output, r.output
+    r = run("diff", str(RULES / "flc2.fz"), "-", input=text.replace("0.55", "0.6"))
+    assert r.exit_code == 1 and "parameter" in r.output, r.output
+    for args in (["check", "-", "-"], ["diff", "-", "-"]):
+        r = run(*args, input=text)
+        assert r.exit_code != 0 and "given" in r.output, r.output
