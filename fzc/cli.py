@@ -319,7 +319,7 @@ def compile_(files, system_name, output, emit_source, dtype):
         _echo_diags(m.warnings)
         s = m.system(system_name)
         if emit_source:
-            click.echo(kernel_source(s, dtype), nl=False)
+            click.echo(kernel_source(s, dtype, file_lines=True), nl=False)
         if output:
             try:
                 write_atomic(Path(output), export_source(m, s, dtype))

@@ -65,12 +65,14 @@ def _dtype_name(dtype) -> str:
     return name
 
 
-def kernel_source(system, dtype="float64") -> str:
-    """The generated module text for `system` (structure only: no parameter values)."""
+def kernel_source(system, dtype="float64", file_lines: bool = False) -> str:
+    """The generated module text for `system` (structure only: no parameter values).
+    file_lines: mark the rule file's own lines (`# fz:35`, as `fzc compile
+    --emit-source` shows it), not the cached text's lines after the system's header."""
     from .codegen import generate
     from .lower import lower
 
-    return generate(lower(system), _dtype_name(dtype))
+    return generate(lower(system), _dtype_name(dtype), file_lines=file_lines)
 
 
 def compile_system(system, param_names, theta, dtype="float64"):

@@ -1059,21 +1059,25 @@ _MARK = re.compile(r"# fz:(\d+)")
 
 
 def generate(low: L.Lowered, dtype: str = "float64", about: str = "",
-             standalone: bool = False) -> str:
+             standalone: bool = False, file_lines: Optional[bool] = None) -> str:
     """The module text of the kernels of `low` (deterministic: the same structure
     gives the same text). standalone: carry the helpers' source instead of
-    importing them from fzc, and mark the rule file's lines as they are (`# fz:35`);
-    else (the cached kernels, whose file name is the text's hash) as lines after the
-    system's header (`# fz:+5`), so that the same system further down a file (a
-    provenance header written above it, another system edited) is the same text,
-    and reuses the same machine code."""
+    importing them from fzc. file_lines (default: standalone): mark the rule file's
+    lines as they are (`# fz:35`), for a person to read; else (the cached kernels,
+    whose file name is the text's hash) as lines after the system's header
+    (`# fz:+5`), so that the same system further down a file (a provenance header
+    written above it, another system edited) is the same text, and reuses the same
+    machine code."""
     body = Generator(low, dtype).generate()
-    if not standalone:
+    if file_lines is None:
+        file_lines = standalone
+    if not file_lines:
         body = _MARK.sub(lambda m: f"# fz:+{max(0, int(m[1]) - low.line)}", body)
     head = HEADER.format(
         title=f"fzc kernels for system {low.name} ({dtype}); generated, do not edit.",
-        about=about or ("Marks `# fz:+N` below point N lines below the system's header "
-                        "line in its rule file."),
+        about=about or (f"Rule file line {low.line} (marks `# fz:LINE` below point into it)."
+                        if file_lines else "Marks `# fz:+N` below point N lines below the "
+                        "system's header line in its rule file."),
         inputs=", ".join(low.inputs) or "none",
         outputs=", ".join(o.name for o in low.outputs) or "none",
         n_params=low.n_params, dtype=dtype)
