@@ -514,7 +514,8 @@ def format_text(text: str, path: str = "<string>") -> str:
     """Parse `text` and print it canonically, comments and blank lines kept.
 
     The result is parsed again: text that would not read back (a bug of the
-    printer) is an error located at the source statement, never returned."""
+    printer) is an error located at the source statement, never returned. Lines
+    end as the text's first line does: LF, or CRLF."""
     f, comments = parse_with_comments(text, path)
     where: list = []
     out = format_file(f, comments, text, where)
@@ -530,4 +531,7 @@ def format_text(text: str, path: str = "<string>") -> str:
             col = len(ln) - len(ln.lstrip()) + 1
         raise sm.error(f"cannot format: the formatted text would not parse ({d.message}); "
                        "the file is left as it is", line=src or 0, col=col)
+    first = text.find("\n")
+    if first > 0 and text[first - 1] == "\r":  # a file that ends its lines with CRLF keeps
+        out = out.replace("\n", "\r\n")      # them (its first line decides, as black's)
     return out

@@ -312,3 +312,14 @@ def test_of_range_written_on_plain_bounds_is_kept_so_the_error_survives():
         with pytest.raises(FzError, match="'of range' goes with percentages"):
             check_or_raise(parse(t, "t.fz"), t, "t.fz")
     assert format_text(new, "t.fz") == new
+
+
+def test_a_crlf_file_keeps_its_line_ends():
+    """As black does: the first line's ending decides; fmt twice is fmt once, and a
+    canonical CRLF file is left as it is (fmt --check passes)."""
+    from fzc.format import format_text
+
+    lf = format_text("system s: tsk 0  # c\n  input x in [0,1]\n    lo = ramp(1,0)\n")
+    crlf = format_text("system s: tsk 0  # c\r\n  input x in [0,1]\r\n    lo = ramp(1,0)\r\n")
+    assert "\r" not in lf and crlf == lf.replace("\n", "\r\n")
+    assert format_text(crlf) == crlf
