@@ -42,7 +42,7 @@ def _width(indent: str) -> int:
 # `*` or `/` continue only when a space, a digit or `(` follows, so that a
 # tune line may start with a pattern such as `*.center` or `**`; a connective
 # followed by `.` and a name is a tune pattern too (`or.lo.*` for an input `or`)
-_CONT_NEXT = re.compile(r"(?:and|or|then|with)\b(?!\s*:|\.[A-Za-z_*`])|[,+\-|~]|[*/](?=[\s\d(])|->")
+_CONT_NEXT = re.compile(r"(?:and|or|then|with)\b(?!\s*:|\.[A-Za-z_*`])|[,+\-|~]|[*/](?=[\s0-9(])|->")
 
 
 _SETTING_KEY = re.compile(r"[ \t]*:")  # `and: product` is a setting, not a connective

@@ -160,3 +160,13 @@ def test_an_expression_too_deep_to_parse_is_reported_at_its_line(expr, line):
         parse(text, "t.fz")
     d = e.value.diagnostics[0]
     assert d.message.startswith("this expression is too deep to parse") and d.line == line
+
+
+@pytest.mark.parametrize("digits", ["\u0661", "\uff11", "\u0967"])  # Arabic-Indic, fullwidth, Devanagari one
+def test_numbers_are_ascii_digits_only(digits):
+    """Python's \\d and float() take any script's digits; fzc's numbers, as its CSV
+    reader's, are 0-9 (a look-alike digit is an error at its place, not a value)."""
+    text = f"system s: tsk 0\n  input a in [0, {digits}]\n"
+    with pytest.raises(FzError) as e:
+        parse(text, "d.fz")
+    assert str(e.value).startswith("d.fz:2:18: error: unexpected character"), str(e.value)
