@@ -53,6 +53,7 @@ def test_json_shape(small, tmp_path):
     out = tmp_path / "o.json"
     r = run(small, "--json", out, "--robots", 2)
     assert r.exit_code == 0, r.output
+    assert out.read_text().endswith("}\n")  # a text file: its last line ends, as --json -'s
     d = json.loads(out.read_text())
     assert {"dt", "steps", "arrival_spread", "completion_step", "robots"} <= set(d)
     assert d["dt"] == 0.5 and len(d["robots"]) == 2

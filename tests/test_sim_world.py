@@ -103,6 +103,10 @@ def test_shipped_worlds_match_the_paper():
      "w.toml:3: error: [scenario] starts: expected [x, y, h] (element 1)"),
     ("[scenario]\ntarget = [90, 90]\n", "w.toml:1: error: [scenario]: missing key 'starts'"),
     ("[world]\nname = \"x\"\n", "missing table [scenario]"),
+    # a key above every table: whose it is, not "unknown table"
+    ("seed = 5\n" + MINIMAL, "w.toml:1: error: 'seed' is outside every table\n    seed = 5\n"
+     "    hint: put it under [world]"),
+    ("target = [5, 5]\n" + MINIMAL, "hint: put it under [scenario]"),
     (MINIMAL + "[[scenario.retarget]]\nstep = 5\ntarget = [1, 1]\n[[scenario.retarget]]\nstep = 5\n"
      "target = [2, 2]\n", "w.toml:8: error: [[scenario.retarget]] 2 step: steps must increase"),
     ("[[obstacle]]\ntype = \"circle\"\ncenter = [50, 50]\nradius = 2\nspeed = 1\n" + MINIMAL,
@@ -302,12 +306,12 @@ def test_integers_beyond_64_bits_are_errors_at_their_line():
     (BOX + TRI + SC.replace("[180, 180]", "[120, 120]"),
      "w.toml:7: error: [scenario] target (120, 120) is inside a fixed polygon obstacle (line 3)"),
     (BOX + TRI + SC + "[[scenario.retarget]]\nstep = 5\ntarget = [120, 110]\n",
-     "w.toml:11: error: [scenario] target (120, 110) is inside a fixed polygon obstacle"),
+     "w.toml:11: error: [[scenario.retarget]] 1 target (120, 110) is inside a fixed polygon"),
     ("world = {size = [200, -200]}\n" + SC, "w.toml:1: error: [world] size: must be positive"),
     ("world.name = \"x\"\nworld.size = [200, -200]\n" + SC,
      "w.toml:2: error: [world] size: must be positive"),
     (SC + "retarget = [{step = 5, target = [10, 10]},\n  {step = 9, target = [999, 1]}]\n",
-     "w.toml:5: error: [scenario] target (999, 1) is outside the box"),
+     "w.toml:5: error: [[scenario.retarget]] 2 target (999, 1) is outside the box"),
     (SC + "retarget = [{step = 5, target = [10, 10]}, {step = 3, target = [9, 1]}]\n",
      "w.toml:4: error: [[scenario.retarget]] 2 step: steps must increase"),
     (BOX + "[[scenario]]\ntarget = [180, 180]\nstarts = [[20, 20, 0]]\n",

@@ -44,8 +44,11 @@ def _write(path: str, text) -> None:
             click.echo(piece, nl=False)
         click.echo()
         return
+    import itertools
+
+    pieces = (text,) if isinstance(text, str) else text
     try:
-        write_atomic(Path(path), text)
+        write_atomic(Path(path), itertools.chain(pieces, ("\n",)))  # a text file's last \n
     except OSError as e:
         raise FzError(Diagnostic(f"cannot write: {e.strerror or e}", path))
 
@@ -64,8 +67,8 @@ def _write(path: str, text) -> None:
                    "standard output, the summary then to standard error)")
 @click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
               help="draw the map and the trajectories (PNG)")
-@click.option("--seed", type=click.IntRange(min=0), default=None,
-              help="replace [world] seed (clutter, noise)")
+@click.option("--seed", type=click.IntRange(min=0, max=2**63 - 1), default=None,
+              help="replace [world] seed (clutter, noise; a 64-bit integer, as the key)")
 @click.option("--stack", type=click.Choice(STACKS), default=DEFAULT_STACK, show_default=True,
               help="fzc: lanes with the team waiting 9 m out, --escape-after 200, "
                    "--slow-within 8, --seek-clear 8, --seek-ahead 25, --guard 0.5, "

@@ -26,10 +26,26 @@ _OBSTACLE_KEYS = ("type", "points", "center", "radius", "a", "b", "velocity", "w
                   "speed")
 
 
+# the keys of each table (for the hint when one is written above every table)
+_KEYS_OF = {"world": ("name", "size", "dt", "max_steps", "seed"),
+            "robot": ("radius", "speed", "omega_max"),
+            "lidar": ("range", "fov", "sectors", "noise_std", "model", "rays_per_sector",
+                      "see_robots")}
+
+
 def build(data: dict, src: Source, seed: Optional[int]) -> World:
     root = Table(src, data, "", label="the file")
     for k in data:
         if k not in _TOP:
+            if not isinstance(data[k], dict) and not (
+                    isinstance(data[k], list) and data[k] and isinstance(data[k][0], dict)):
+                # `seed = 5` above every table: a key, not a table; say whose it is
+                home = [t for t, keys in (*_KEYS_OF.items(), ("scenario", SCENARIO_KEYS))
+                        if k in keys]
+                raise src.error(f"'{k}' is outside every table", src.lines.key("", 0, k)
+                                or src.lines.table(k),
+                                f"put it under [{home[0]}]" if home else
+                                "keys go under a table: " + ", ".join(f"[{t}]" for t in _TOP))
             raise src.error(f"unknown table [{k}]", src.lines.table(k) or src.lines.key("", 0, k),
                             did_you_mean(k, _TOP))
     root.done(_TOP)
@@ -339,9 +355,9 @@ def _check_places(world: World, src: Source) -> tuple:
     W, H = world.size
     sc, r = world.scenario, world.robot.radius
     lines = src.lines
-    targets = [(sc.target, lines.key("scenario", 0, "target"))]
-    targets += [(p, lines.key("scenario.retarget", i, "target"))
-                for i, (_, p) in enumerate(sc.retarget)]
+    targets = [(sc.target, lines.key("scenario", 0, "target"), "[scenario] target")]
+    targets += [(p, lines.key("scenario.retarget", i, "target"),
+                 f"[[scenario.retarget]] {i + 1} target") for i, (_, p) in enumerate(sc.retarget)]
     for i, ob in enumerate(world.obstacles):
         if ob.motion is None and ob.line:
             if ob.kind == "circle":
@@ -355,15 +371,15 @@ def _check_places(world: World, src: Source) -> tuple:
                               f"outside the box [0, {W:g}] x [0, {H:g}] (nothing can meet "
                               f"it: a typo?)", ob.line)
                 warned.append(replace(e.diagnostics[0], severity="warning"))
-    for (x, y), line in targets:
+    for (x, y), line, what in targets:
         if not (0 <= x <= W and 0 <= y <= H):
-            raise src.error(f"[scenario] target ({x:g}, {y:g}) is outside the box "
+            raise src.error(f"{what} ({x:g}, {y:g}) is outside the box "
                             f"[0, {W:g}] x [0, {H:g}]", line)
         for ob in world.obstacles:
             if (ob.motion is None and ob.kind != "segment"
                     and geo.obstacle_distance(ob, x, y) <= 0):
                 src_line = f" (line {ob.line})" if ob.line else " (generated)"
-                raise src.error(f"[scenario] target ({x:g}, {y:g}) is inside a fixed "
+                raise src.error(f"{what} ({x:g}, {y:g}) is inside a fixed "
                                 f"{ob.kind} obstacle{src_line}: no robot can reach it "
                                 f"without going through the obstacle", line)
     for i, (x, y, _) in enumerate(sc.starts):
