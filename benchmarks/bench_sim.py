@@ -6,7 +6,8 @@
    core, fuzzy controllers included (budget 15 ms for ~900 steps);
 2. a 30-robot episode capped at 900 steps (worlds/test_a.toml; budget 0.4 s);
 3. a population of 50 FLC2 candidates on phase 3 with 1 and 2 threads
-   (budget: near 2x), checking the results are bitwise the same;
+   (budget: near 2x; `numba.set_num_threads` sets how many threads run the
+   candidates), checking the results are bitwise the same;
 4. the same steps in plain numpy (benchmarks/sim_numpy.py), with fzc's numpy
    reference evaluator and with the compiled kernels' batch for the fuzzy
    part, per step, and the ratio to the compiled episode; the numpy run's
@@ -159,7 +160,7 @@ def part3(p3, ctl, rep):
                for k in ("arrival", "path_length", "collisions", "steps"))
     print(f"\n3. population of 50 (phase 3, FLC2 candidates): 1 thread {t1 * 1e3:.0f} ms, "
           f"{numba.get_num_threads()} threads {t2 * 1e3:.0f} ms: {t1 / t2:.2f}x; "
-          f"bitwise the same: {same} (threading layer {numba.threading_layer()})")
+          f"bitwise the same: {same} (threads calling the episode, the GIL released)")
 
 
 def part4(p3, ta, ctl, opts, r, t, ra, t30, rep, quick):

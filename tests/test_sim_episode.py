@@ -415,7 +415,7 @@ def test_slow_within_avoids_at_v0_near_something_ahead(ctl):
     """slow_within: FLC2 runs robots above v0 while they avoid the discs; with 10 m,
     no robot that avoids with something within 10 m in its three middle sectors goes
     faster than v0 (1 m/s), and the rest of the time it keeps FLC2's speeds."""
-    from fzc.sim.episode import B_SEEK
+    from fzc.sim.steps import B_SEEK
 
     w = _two_discs_world()
 
@@ -447,10 +447,10 @@ def test_slow_within_is_a_distance(ctl, bad):
 
 
 def test_clear_to_reads_the_sector_toward_the_seek_point():
-    """seek_clear's test (episode._clear_to): 7 sectors over 180 deg, range 80 m."""
-    from fzc.sim import episode
+    """seek_clear's test (parts._clear_to): 7 sectors over 180 deg, range 80 m."""
+    from fzc.sim import steps as parts
 
-    f = episode._clear_to.py_func
+    f = parts._clear_to.py_func
     fov, rng = math.pi, 80.0
     L = np.full(7, 80.0)
     assert f(0.0, L, 30.0, fov, rng, 8.0, 0.0)
@@ -475,9 +475,9 @@ def test_clear_to_with_seek_ahead_reads_the_way_only_that_far():
     obstacle 30 m toward a point 300 m out blocks the way without it and not with 25,
     but one at 20 m does; beside the way seek_clear still counts in full; and the cap
     never asks for more than the point's distance or the lidar's range."""
-    from fzc.sim import episode
+    from fzc.sim import steps as parts
 
-    f = episode._clear_to.py_func
+    f = parts._clear_to.py_func
     fov, rng = math.pi, 80.0
     L = np.full(7, 80.0)
     L[3] = 30.0
@@ -496,9 +496,9 @@ def test_clear_to_with_seek_ahead_reads_the_way_only_that_far():
 
 def _avoiding_with_the_way_clear(w, opts, ahead):
     """Steps in which a robot of the team avoids though its scan shows the way to the
-    target clear (episode._clear_to, 8 m beside and `ahead` on); every robot must
+    target clear (parts._clear_to, 8 m beside and `ahead` on); every robot must
     arrive without a collision."""
-    from fzc.sim import episode
+    from fzc.sim import steps as parts
 
     trained = Controllers.from_dir(RULES / "trained")
     fov, rng = math.radians(w.lidar.fov), w.lidar.range
@@ -510,7 +510,7 @@ def _avoiding_with_the_way_clear(w, opts, ahead):
         for t in range(r.steps):
             x, y, h = r.trajectory[t]
             b = math.remainder(math.atan2(ty - y, tx - x) - h, 2 * math.pi)
-            if r.behaviour[t] != episode.B_SEEK and episode._clear_to.py_func(
+            if r.behaviour[t] != parts.B_SEEK and parts._clear_to.py_func(
                     b, r.lidar[t], math.hypot(tx - x, ty - y), fov, rng, 8.0, ahead):
                 n += 1
     return n

@@ -1,5 +1,5 @@
 """[scenario] lane_hold and lane_wait: robots wait in their lanes for the team, then go
-in together (fzc/sim/episode.py's `_release` and `_hold_speed`), the keys, and
+in together (fzc/sim/steps.py's `_release` and `_hold_speed`), the keys, and
 `fzc sim --lane-hold`."""
 
 import json
@@ -12,7 +12,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fzc.errors import FzError
-from fzc.sim import Controllers, Options, episode, parse_world, run_episode
+from fzc.sim import Controllers, Options, parse_world, run_episode
+from fzc.sim import steps as parts
 from fzc.sim.cli import sim
 from fzc.sim.world_check import with_approach
 
@@ -51,10 +52,10 @@ def test_the_team_waits_in_its_lanes_and_goes_in_together(ctl):
     assert res.all_arrived and res.arrival_spread < 1e-3
     rho = _rho(res)
     # the step the last robot reached the hold circle: the team goes in from there
-    last = max(int(np.argmax(r <= 9.0 + episode.HOLD_TOL)) for r in rho)
+    last = max(int(np.argmax(r <= 9.0 + parts.HOLD_TOL)) for r in rho)
     for r, rob in zip(rho, res.robots):
         assert r[:last].min() >= 9.0 - 1e-9
-        reached = int(np.argmax(r <= 9.0 + episode.HOLD_TOL))
+        reached = int(np.argmax(r <= 9.0 + parts.HOLD_TOL))
         if reached < last - 1:  # an early one waited, standing still
             assert np.all(rob.speed[reached:last - 1] == 0.0)
             assert np.allclose(rob.trajectory[reached + 1:last, :2],
@@ -134,15 +135,15 @@ def test_lane_wait_does_not_give_up_on_a_late_robot(ctl):
     late = run_episode(_world("lane_hold = 9\nlane_wait = 30\n", five + [[20, 20, 0.785]]),
                        ctl, Options(coordination=False), record=True)
     assert late.all_arrived and late.arrival_spread < 1e-3
-    first = min(int(np.argmax(r <= 9.0 + episode.HOLD_TOL)) for r in _rho(late)[:5])
+    first = min(int(np.argmax(r <= 9.0 + parts.HOLD_TOL)) for r in _rho(late)[:5])
     assert late.arrivals[0] > first + 100  # they waited far longer than 30 steps
 
 
 def _release_run(D_of, steps, wait, waiting_from=0, deadline=10 ** 9):
-    """episode._release over `steps` steps for robot 0 waiting on its hold point (from
+    """parts._release over `steps` steps for robot 0 waiting on its hold point (from
     step waiting_from) and robot 1 on its way at distance D_of(t); the step the team
     goes in, or None."""
-    f = episode._release.py_func
+    f = parts._release.py_func
     X, Y = np.array([9.0, 100.0]), np.array([0.0, 0.0])
     phi = np.zeros(2)
     inb = np.array([True, False])
@@ -176,7 +177,7 @@ def test_lane_wait_counts_from_the_last_gain_of_a_robot_on_its_way():
     # its last gain, 1 m nearer than ever: on its way down to the loop's 140 m
     best, last = np.inf, -1
     for s in range(500):
-        if stuck(s) < best - episode.HOLD_GAIN:
+        if stuck(s) < best - parts.HOLD_GAIN:
             best, last = stuck(s), s
     assert t == last + 30
     assert _release_run(stuck, 500, wait=0) is None  # no limit
@@ -219,11 +220,11 @@ def test_the_team_waits_again_for_a_new_target(ctl):
 
 def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
     """Its lane along +x, so its hold point is (9, 0); at most 1.5 m/s, 0.75 m a step."""
-    f = episode._hold_speed.py_func
+    f = parts._hold_speed.py_func
 
     def speed(x, y, h, inbound=True, **kw):
         a = dict(d=0.0, phi=0.0, inbound=inbound, waiting=False, released=False, left=0.0,
-                 hold=9.0, edge=episode._hold_edge.py_func(9.0, 12.0, 0.5, 0.0), tx=0.0,
+                 hold=9.0, edge=parts._hold_edge.py_func(9.0, 12.0, 0.5, 0.0), tx=0.0,
                  ty=0.0, d_miss=5.0, v0=1.0, dt=0.5, max_turn=0.1, bumped=False)
         a.update(kw)
         return f(1.5, x, y, h, 0.0, **a)
@@ -243,10 +244,10 @@ def test_the_hold_speed_brings_a_robot_onto_its_hold_point():
     assert speed(9.5, 0.0, 0.0, inbound=False) == 1.5  # heading out
     assert speed(3.0, 0.0, 0.0, inbound=False) == 1.5  # inside the hold circle (a new target)
     # ... but no further out than halfway to the lane ring it goes round on
-    assert episode._hold_edge.py_func(11.0, 12.0, 0.5, 0.0) == 11.5
+    assert parts._hold_edge.py_func(11.0, 12.0, 0.5, 0.0) == 11.5
     # guard_robots widens it by its margin, so a robot goes round the waiting ones with
     # room, rather than exactly touching them, which its bumper would stop
-    assert episode._hold_edge.py_func(9.0, 12.0, 0.5, 0.25) == 10.25
+    assert parts._hold_edge.py_func(9.0, 12.0, 0.5, 0.25) == 10.25
     # bumped (the guard stopped its last move), a robot in its lane moves whichever way
     # it faces, to get round what stopped it, but no further than its hold point
     assert speed(12.0, 0.0, 0.0, bumped=True) == 1.5  # facing away
@@ -376,7 +377,7 @@ def test_any_team_on_an_open_map_arrives_together(ctl, starts, coord):
 
 
 def test_lane_gap_is_the_least_angle_between_active_lanes():
-    f = episode._lane_gap.py_func
+    f = parts._lane_gap.py_func
     phi = np.radians([-90.0, -78.0, -66.0, 170.0, -175.0])
     active = np.ones(5, np.bool_)
     assert math.degrees(f(phi, active)) == pytest.approx(12.0)  # -90 / -78, -78 / -66

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from fzc.errors import FzError
-from fzc.sim.episode import F_ARRIVAL, F_FINAL_DIST, F_L7DEV, F_PATH, I_COLLISIONS, I_SCANS, N_F, N_I
+from fzc.sim.steps import F_ARRIVAL, F_FINAL_DIST, F_L7DEV, F_PATH, I_COLLISIONS, I_SCANS, N_F, N_I
 from fzc.sim.results import PopulationResult
 from fzc.tune import phases
 from fzc.tune.phases import PHASES, ProblemSpec, avoid_objectives, coordinate_objectives, \

@@ -30,7 +30,7 @@ route's length (`guide`): to the ring point, round the ring to the lane, and in
 to the target. A robot in its lane takes no heading offset from eqs 4-5 (that
 would steer it across its neighbours' lanes); it loses time by speed alone.
 With `lane_hold`, robots wait in their lanes for the team before they go in
-(fzc/sim/episode.py, `_release` and `_hold_speed`).
+(fzc/sim/steps.py, `_release` and `_hold_speed`).
 """
 
 from __future__ import annotations

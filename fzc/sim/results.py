@@ -16,7 +16,7 @@ from typing import Iterator, List, Optional, Tuple
 
 import numpy as np
 
-from .episode import (F_ARRIVAL, F_FINAL_DIST, F_L7DEV, F_MIN_CLEAR, F_PATH, I_BLOCKED,
+from .steps import (F_ARRIVAL, F_FINAL_DIST, F_L7DEV, F_MIN_CLEAR, F_PATH, I_BLOCKED,
                       I_COLLISIONS, I_CONTACTS, I_SCANS, I_STEPS)
 
 BEHAVIOURS = ("avoid", "seek", "avoid-mirrored")

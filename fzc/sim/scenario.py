@@ -28,7 +28,7 @@ FLC2_IO = (("D1", "Dn", "v1", "vn", "dD"), ("alpha1", "alphan"))
 FILES = ("flc1_avoid.fz", "flc1_select.fz", "flc2.fz")
 ROLES = ("avoid", "select", "flc2")
 SWITCHES = {"fuzzy": 0, "handcoded": 1, "avoid": 2, "seek": 3}
-_SIM_MODULES = ("episode", "lidar", "robots", "coordinator", "baseline", "approach")
+_SIM_MODULES = ("episode", "steps", "lidar", "robots", "coordinator", "baseline", "approach")
 _BIND_START = "# -- bindings: scenario.py replaces this block in the generated copy --"
 _BIND_END = "# -- end of bindings --"
 
@@ -357,7 +357,7 @@ def _too_big(world, need: int, free: Optional[int]):
 
 
 def _run(world, ctl: Controllers, ThA, ThS, Th2, options: Optional[Options], record: bool):
-    from .episode import N_F, N_I
+    from .steps import N_F, N_I
 
     ep = ctl.episode
     if world.lidar.sectors != len(AVOID_IO[0]):
@@ -374,18 +374,57 @@ def _run(world, ctl: Controllers, ThA, ThS, Th2, options: Optional[Options], rec
     resi = np.zeros((P, n, N_I), dtype=np.int64)
     steps = np.zeros(P, dtype=np.int64)
     rec = _records(P, world.max_steps, n, world.lidar.sectors, record, world)
+    per = (ThA, ThS, Th2, resf, resi, steps, *rec)
     if P == 1:
-        ep.serial(w, o, ThA, ThS, Th2, resf, resi, steps, *rec)
+        ep.serial(w, o, *per)
     else:
-        import numba
-
-        old = numba.get_parallel_chunksize()
-        numba.set_parallel_chunksize(1)  # candidates one at a time (see episode.population)
-        try:
-            ep.population(w, o, ThA, ThS, Th2, resf, resi, steps, *rec)
-        finally:
-            numba.set_parallel_chunksize(old)
+        _in_threads(ep.serial, P, (w, o), per)
     return resf, resi, steps, rec
+
+
+def _in_threads(fn, P: int, fixed: tuple, per: tuple) -> None:
+    """fn(*fixed, *(a[p:p + 1] for a in per)) for p in 0..P-1, on numba's number of
+    threads (`numba.set_num_threads`, `fzc tune --workers`): the calling thread and
+    the others take the next candidate as they finish one (episodes differ in
+    length). fn releases the GIL; each candidate writes only its own rows, so the
+    results are bitwise the same on one thread or many. An error, or a Ctrl-C in the
+    calling thread, stops the others after the candidate each is running."""
+    import itertools
+    import threading
+
+    import numba
+
+    nxt = itertools.count()
+    take = threading.Lock()
+    stop = threading.Event()
+    errors: list = []
+
+    def work():
+        while not stop.is_set():
+            with take:
+                p = next(nxt)
+            if p >= P:
+                return
+            try:
+                fn(*fixed, *(a[p:p + 1] for a in per))
+            except Exception as e:  # raised again in the calling thread
+                errors.append(e)
+                stop.set()
+
+    others = [threading.Thread(target=work, name=f"fzc-episode-{k}", daemon=True)
+              for k in range(min(P, numba.get_num_threads()) - 1)]
+    for t in others:
+        t.start()
+    try:
+        work()
+    except BaseException:  # a Ctrl-C: the others stop after their candidates too
+        stop.set()
+        raise
+    finally:
+        for t in others:
+            t.join()
+    if errors:
+        raise errors[0]
 
 
 def _stack(theta, P, k, role):
