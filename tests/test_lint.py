@@ -412,3 +412,74 @@ def test_an_infinite_range_is_linted_over_a_finite_window(tmp_path):
                         f"(the best membership falls to 0.193)",
                         f"{p}:2:9: warning: no set of 'x' reaches 0.5 on [11.5, 18] "
                         f"(the best membership falls to 0.000123)"]
+
+
+def _never(text):
+    """The labels of the rules lint says never fire."""
+    import re
+
+    return [re.match(r"rule (\S+)", f.diagnostic.message).group(1)
+            for f in lint_system(fzc.load_text(text, "s.fz")) if f.kind == "never_fires"]
+
+
+NORMS = """\
+system bn: tsk 0
+  and: SYS
+  input a, b in [0, 10]
+    lo = ramp(6, 0)
+    hi = ramp(4, 10)
+    mid = 0.4*triangle(3, 5, 7)
+  output y in [0, 1]
+  rule 1: if a is lo then y = 0
+  rule 2: if b is hi then y = 1
+  block soft
+    and: BLK
+    rule 3: if a is mid and b is mid then y = 0.5
+"""
+
+
+def test_a_blocks_own_norm_decides_whether_its_rule_fires():
+    """0.4 and 0.4 is 0.4 by min and 0 by bounded_difference (0.4 + 0.4 - 1): the rule
+    is read with its block's norm, as the evaluator reads it."""
+    fires = NORMS.replace("SYS", "bounded_difference").replace("BLK", "min")
+    dead = NORMS.replace("SYS", "min").replace("BLK", "bounded_difference")
+    assert _never(fires) == [] and _never(dead) == ["3"]
+    ref = fzc.load_text(fires, "s.fz").compile(backend="reference")
+    assert ref.firing([[5.0, 5.0]])[0, 2] == pytest.approx(0.4)
+
+
+def test_a_disabled_input_and_a_threshold_count_alike_however_the_rule_reads_them():
+    base = ("system s: tsk 0\n  input a in [0, 10]\n    lo = ramp(6, 0)\n    hi = ramp(4, 10)\n"
+            "  input b in [0, 10]\n    enabled: no\n    lo = ramp(6, 0)\n    hi = ramp(4, 10)\n"
+            "  output y in [0, 1]\n  rule 1: if a is lo then y = 0\n"
+            "  rule 2: if a is hi then y = 1\n")
+    assert _never(base + "  rule 3: if b is lo then y = 0.2\n"
+                  "  rule 4: if b is hi and b is very hi then y = 0.2\n") == ["3", "4"]
+    weak = ("system s: tsk 0\n  input a in [0, 10]\n    lo = ramp(6, 0)\n    hi = ramp(4, 10)\n"
+            "  output y in [0, 1]\n  rule 1: if a is lo then y = 0\n"
+            "  rule 2: if a is hi then y = 1\n  block weak\n    activation: threshold ge 0.5\n"
+            "    rule 3: if a is lo then y = 0.5 with 0.3\n"
+            "    rule 4: if a is lo and a is very lo then y = 0.5 with 0.3\n")
+    assert _never(weak) == ["3", "4"]
+    assert _never(weak.replace("with 0.3", "with 0.6")) == []
+
+
+def test_sets_and_gaps_narrower_than_the_grid_are_seen():
+    spot = ("system s: tsk 0\n  input a in [0, 10]\n    lo = ramp(6, 0)\n    hi = ramp(4, 10)\n"
+            "    spot = rectangle(7.01, 7.04)\n  output y in [0, 1]\n"
+            "  rule 1: if a is lo then y = 0\n  rule 2: if a is hi then y = 1\n"
+            "  rule 3: if a is spot then y = 0.5\n")
+    assert _never(spot) == []  # 1 at 7.02, between two of the grid's points
+    gap = ("system s: tsk 0\n  input a in [0, 100]\n    lo = rectangle(0, 50.1)\n"
+           "    hi = rectangle(50.3, 100)\n  output y in [0, 1]\n"
+           "  rule 1: if a is lo then y = 0\n  rule 2: if a is hi then y = 1\n")
+    (f,) = [f for f in lint_system(fzc.load_text(gap, "s.fz")) if f.kind == "gap"]
+    assert "on [50.1, 50.3]" in f.diagnostic.message
+
+
+def test_a_gap_far_from_zero_is_placed_with_enough_digits():
+    text = ("system s: tsk 0\n  input p in [1000, 1001]\n    low = gauss(1000, 0.2)\n"
+            "    high = gauss(1001, 0.2)\n  output y in [0, 1]\n"
+            "  rule 1: if p is low then y = 0\n  rule 2: if p is high then y = 1\n")
+    (f,) = [f for f in lint_system(fzc.load_text(text, "s.fz")) if f.kind == "gap"]
+    assert "on [1000.17, 1000.83]" in f.diagnostic.message, f.diagnostic.message

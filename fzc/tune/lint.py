@@ -139,6 +139,13 @@ class _Set:
         return self.term.kind in GAUSS_SCALE
 
 
+def _term_knots(term: ir.Term) -> List[float]:
+    """A term's finite numbers, sorted, and the midpoints between neighbours."""
+    v = sorted({float(a.value) for a in term.args
+                if isinstance(a, ir.Num) and math.isfinite(a.value)})
+    return v + [0.5 * (a + b) for a, b in zip(v, v[1:])]
+
+
 def _shape(term: ir.Term, lo: float, hi: float, grid: int,
            fn=None) -> Tuple[float, float, float]:
     """(peak, sigma, height) of a set over [lo, hi] (see the module doc); fn: its
@@ -298,7 +305,11 @@ class _Linter:
             def top(x, fns=fns):
                 return np.max([np.nan_to_num(f(x)) for f in fns], axis=0)
 
-            x = np.linspace(lo, hi, self.grid)
+            # the sets' own numbers, and halfway between any two: a gap narrower than
+            # the grid's step, between two sets' edges, is seen
+            k = sorted({p for t in seen for p in _term_knots(t) if lo <= p <= hi})
+            k += [0.5 * (a + b) for a, b in zip(k, k[1:])]
+            x = np.unique(np.concatenate([np.linspace(lo, hi, self.grid), k]))
             below = top(x) < self.coverage
             if not below.any():
                 continue
@@ -345,10 +356,14 @@ class _Linter:
             flat = [i for d in deps for i in d]
             if any(i in t.outputs for i in flat):
                 continue  # a formula reads an output's value of the evaluation before
-            read_once = len(flat) == len(set(flat)) and not any(
+            # exact where each input is read once, plainly: else (a derived input, a
+            # formula, a disabled input, a block's activation) the reference evaluator
+            read_once = len(flat) == len(set(flat)) and r.activation is None and not any(
                 t.vars[v].derived is not None or self._formula_inputs(v, term)
-                for v, term, _ in atoms)
+                or not getattr(t.vars[v], "enabled", True) for v, term, _ in atoms)
             if read_once:
+                self._and = AND_NORMS[r.norm("and", t.and_)]  # the rule's block's norms
+                self._or = OR_NORMS[r.norm("or", t.or_)]
                 hi = self._bounds(r.rule.condition, r)[1] * w
                 top = float(np.nan_to_num(hi, nan=0.0))
                 if top < self.eps:
@@ -443,6 +458,17 @@ class _Linter:
         return [min(max(_shape(v.terms[n], *w, self.grid, self.fn(v.terms[n]))[0], w[0]), w[1])
                 for n in term_names if n in v.terms and self.fn(v.terms[n]) is not None]
 
+    def _knots(self, var: str, term_names) -> List[float]:
+        """The terms' own numbers in the variable's window, and the points halfway
+        between them: a set narrower than the grid's step (rectangle(7.01, 7.04) on
+        [0, 10]) is seen at its corners and its middle, not missed between two points."""
+        v = self.tables.vars.get(var)
+        w = self._window(var) if v is not None else None
+        if w is None:
+            return []
+        return [p for n in term_names if n in v.terms for p in _term_knots(v.terms[n])
+                if w[0] <= p <= w[1]]
+
     def _bounds(self, e, r):
         """(lowest, highest) strength of a read-once condition over the grid."""
         e = ir.strip_parens(e)
@@ -452,7 +478,8 @@ class _Linter:
                 out = self.tables.outputs.get(var)  # enabled one's, its rules' degree
                 return (0.0, 1.0) if out is not None and out.enabled else (0.0, 0.0)
             term = self.tables.vars[var].terms[e.term]
-            y = self.fn(term)(self._axis(var, self._peaks(var, [e.term])))
+            y = self.fn(term)(self._axis(var, self._peaks(var, [e.term])
+                                         + self._knots(var, [e.term])))
             y = self._hedge(e.hedges, y)
             return float(np.nanmin(y)), float(np.nanmax(y))
         if isinstance(e, ir.Not):
@@ -464,8 +491,15 @@ class _Linter:
             from ..compile.ref_ops import fold
             return (float(fold(norm, [np.float64(x[0]) for x in b])),
                     float(fold(norm, [np.float64(x[1]) for x in b])))
-        if isinstance(e, ir.Var):
-            return self._bounds(self.tables.conditions[e.name].expr, None)
+        if isinstance(e, ir.Var):  # a named condition: the system's norms, not the block's
+            from ..compile.ref_ops import AND_NORMS, OR_NORMS
+
+            kept = self._and, self._or
+            self._and, self._or = AND_NORMS[self.tables.and_], OR_NORMS[self.tables.or_]
+            try:
+                return self._bounds(self.tables.conditions[e.name].expr, None)
+            finally:
+                self._and, self._or = kept
         return 0.0, 1.0
 
     def _sampled(self, sampled, mirrors):
@@ -482,7 +516,8 @@ class _Linter:
             for n in inputs:
                 lo, hi = self._window(n) or (-1.0, 1.0)
                 tested = [t for var, t, _ in atoms if var == n]
-                pk = [p for p in self._peaks(n, tested) if lo <= p <= hi]
+                pk = [p for p in self._peaks(n, tested) + self._knots(n, tested)
+                      if lo <= p <= hi]
                 axes.append(np.unique(np.concatenate([np.linspace(lo, hi, g), pk])))
             sampled_rows = d and math.prod(len(a) for a in axes) > 2 * _SAMPLE_BUDGET
             if sampled_rows:
@@ -555,10 +590,14 @@ def _below(v: float, level: float) -> str:
 
 def _interval(a: float, b: float, span: float) -> Tuple[str, str]:
     """The ends of a stretch, rounded to a millionth of the range, with enough digits
-    to tell them apart."""
+    to tell them apart and to place them within a hundredth of the stretch (a range
+    far from 0, [1000, 1001], needs more than three)."""
     q = 1e-6 * span
     a, b = (round(v / q) * q + 0.0 for v in (a, b))
-    for digits in range(3, 10):
+    step = max(1e-2 * ((b - a) if b > a else span), q)
+    big = max(abs(a), abs(b))
+    least = 3 if big <= step else min(15, max(3, math.ceil(math.log10(big / step))))
+    for digits in range(least, 16):
         sa, sb = f"{a:.{digits}g}", f"{b:.{digits}g}"
         if sa != sb or a == b:
             break
