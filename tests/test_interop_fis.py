@@ -172,6 +172,36 @@ def test_export_to_fis_and_back_keeps_the_system_and_its_outputs():
     assert imp(interop.export_text(fz2, "fis").text).file == imp(TIPPER_FIS).file
 
 
+def test_any_is_exported_as_fuzzylites_code_and_read_back():
+    """`x is any T` (what `0.99` or `1.99` imports as) goes out as `0.99` and comes
+    back giving the same numbers: a file imported from FIS exports to FIS again."""
+    fz = ("system s: tsk 0\n  input a in [0, 10]\n    lo = ramp(6, 0)\n    hi = ramp(4, 10)\n"
+          "  output y in [0, 1]\n  rule 1: if a is hi then y = 0\n"
+          "  rule 2: if a is any lo then y = 0.5\n  rule 3: if a is not very hi then y = 1\n")
+    fis = interop.export_text(fz, "fis", "a.fz").text
+    assert "0.99, 2 (1) : 1" in fis and "-2.2, 3 (1) : 1" in fis
+    X = np.array([[1.0], [5.0], [9.0]])
+    before = fzc.load_text(fz).compile(backend="reference").batch(X)
+    after = fzc.load_text(imp(fis).text).compile(backend="reference").batch(X)
+    assert np.array_equal(before, after)
+
+
+def test_what_lossy_fis_export_says_it_dropped_is_not_in_the_file():
+    """An infinite range is written as the window fzc plots (the warning says which);
+    a TSK output's membership terms go, with the conclusions on them."""
+    fz = ("system s: tsk 0\n  input d in [0, inf]\n    close = ramp(4, 2)\n"
+          "    far = ramp(3, 6)\n  output y in [-10, 10]\n    up = constant(1)\n"
+          "    mf = triangle(0, 0.5, 1)\n  rule 1: if d is close then y is up\n"
+          "  rule 2: if d is far then y is mf\n  rule 3: if d is far then y = 2\n")
+    got = interop.export_text(fz, "fis", "s.fz", lossy=True)
+    says = [w.message for w in got.warnings]
+    assert any("the range [0, inf] of input 'd'" in m and "written [0, 12]" in m for m in says)
+    assert any("membership terms of the TSK output 'y'" in m for m in says)
+    assert any("rule 2: it concluded only on terms FIS cannot carry" in m for m in says)
+    assert "Range=[0 12]" in got.text and "inf" not in got.text
+    assert "trimf" not in got.text and "NumRules=2" in got.text
+
+
 def test_a_rule_fis_cannot_hold_stops_the_export_or_is_dropped():
     fz = imp(TIPPER_FIS).text.replace(
         "if service is good then",

@@ -359,9 +359,11 @@ def _rule_codes(eng: m.Engine, r: m.Rule) -> Optional[str]:
         hedges = tuple(p.hedges)
         neg = hedges[:1] == ("not",)
         code = HEDGE_CODE.get(hedges[1:] if neg else hedges)
-        if code is None or code == 0.99:
+        if code is None:
             return None
-        k = [t.name for t in eng.inputs[i].terms].index(p.term) + 1
+        # `x is any T` is fuzzylite's `x is any`, code .99 with no term (as FLL's export
+        # writes it: the same but for a NaN x); other hedges go with the term's number
+        k = 0 if code == 0.99 else [t.name for t in eng.inputs[i].terms].index(p.term) + 1
         ins[i] = ("-" if neg else "") + _n(k + code)
     outs = ["0"] * len(eng.outputs)
     oindex = {v.name: i for i, v in enumerate(eng.outputs)}
@@ -389,8 +391,15 @@ def limits(eng: m.Engine) -> List[Dropped]:
                                f"Sugeno systems only)", span(v)))
         elif v.weighted_type == "TakagiSugeno" and any(
                 t.kind not in ("Constant", "Linear", "Function") for t in v.terms):
-            out.append(Dropped(f"the membership terms of the TSK output '{v.name}' (a FIS "
-                               f"sugeno output's terms are constant or linear)", span(v)))
+            out.append(Dropped(f"the membership terms of the TSK output '{v.name}' and the "
+                               f"rules' conclusions on them (a FIS sugeno output's terms are "
+                               f"constant or linear)", span(v)))
+            gone = {t.name for t in v.terms if t.kind not in ("Constant", "Linear", "Function")}
+            v.terms = [t for t in v.terms if t.name not in gone]
+            for b in eng.blocks:
+                for r in b.rules:
+                    r.consequents = [c for c in r.consequents
+                                     if not (c.var == v.name and c.term in gone)]
         elif v.defuzzifier not in m.INTEGRAL and v.aggregation not in (None, "UnboundedSum"):
             out.append(Dropped(f"the aggregation {v.aggregation} of the TSK output "
                                f"'{v.name}' (a FIS sugeno system sums every rule's share)",
@@ -425,6 +434,9 @@ def limits(eng: m.Engine) -> List[Dropped]:
             if read is not None:  # fuzzylite's reading of a condition on an output
                 out.append(Dropped(f"rule {r.label}: its condition reads the output "
                                    f"'{read}' (a FIS rule's conditions test inputs)", span(r)))
+            elif not r.consequents:  # its only conclusions were on dropped terms
+                out.append(Dropped(f"rule {r.label}: it concluded only on terms FIS cannot "
+                                   f"carry", span(r)))
             elif _rule_codes(eng, r) is None:
                 out.append(Dropped(f"rule {r.label}: a FIS rule joins at most one term per "
                                    f"input with one connector, and one term per output "

@@ -456,6 +456,14 @@ def origin_span(x):
     return getattr(getattr(x, "origin", None), "span", None)
 
 
+def _finite_range(v: m.Variable) -> Tuple[float, float]:
+    """A finite range for a variable whose range has an infinite end: the window that
+    fzc plot and lint use (`terms.view_range`: beyond the terms' positions)."""
+    from ..terms import view_range
+
+    return view_range(v.lo, v.hi, [t.origin for t in v.terms if getattr(t, "origin", None)])
+
+
 def variable_limits(eng: m.Engine, a_file: str, fmt: str, lock: str) -> List[Dropped]:
     """What FIS and FCL alike cannot carry of the variables: docs, input clipping and
     a resolution other than the default; each is removed from `eng` and returned."""
@@ -472,15 +480,20 @@ def variable_limits(eng: m.Engine, a_file: str, fmt: str, lock: str) -> List[Dro
             v.lock_range = False
     for v in eng.inputs:
         if not (math.isfinite(v.lo) and math.isfinite(v.hi)):
-            out.append(Dropped(f"the range [{format_number(v.lo)}, {format_number(v.hi)}] of "
-                               f"input '{v.name}' ({fmt} ranges are finite)", origin_span(v)))
-    for v in eng.outputs:
-        if v.lo == -math.inf and v.hi == math.inf:
-            out.append(Dropped(f"output '{v.name}' has no range ({fmt} ranges are finite)",
+            was = f"[{format_number(v.lo)}, {format_number(v.hi)}]"
+            v.lo, v.hi = _finite_range(v)
+            out.append(Dropped(f"the range {was} of input '{v.name}' ({fmt} ranges are "
+                               f"finite; written [{format_number(v.lo)}, "
+                               f"{format_number(v.hi)}], the window fzc plot and lint use)",
                                origin_span(v)))
-        elif not (math.isfinite(v.lo) and math.isfinite(v.hi)):
-            out.append(Dropped(f"the range [{format_number(v.lo)}, {format_number(v.hi)}] of "
-                               f"output '{v.name}' ({fmt} ranges are finite)", origin_span(v)))
+    for v in eng.outputs:
+        if not (math.isfinite(v.lo) and math.isfinite(v.hi)):
+            was = ("has no range" if v.lo == -math.inf and v.hi == math.inf else
+                   f"has the range [{format_number(v.lo)}, {format_number(v.hi)}]")
+            v.lo, v.hi = _finite_range(v)
+            out.append(Dropped(f"output '{v.name}' {was} ({fmt} ranges are finite; written "
+                               f"[{format_number(v.lo)}, {format_number(v.hi)}], the window "
+                               f"fzc plot and lint use)", origin_span(v)))
         if v.resolution not in (None, m.DEFAULT_RESOLUTION):
             out.append(Dropped(f"resolution {v.resolution} ({a_file} is read with "
                                f"{m.DEFAULT_RESOLUTION})", origin_span(v)))
