@@ -483,3 +483,10 @@ def test_a_gap_far_from_zero_is_placed_with_enough_digits():
             "  rule 1: if p is low then y = 0\n  rule 2: if p is high then y = 1\n")
     (f,) = [f for f in lint_system(fzc.load_text(text, "s.fz")) if f.kind == "gap"]
     assert "on [1000.17, 1000.83]" in f.diagnostic.message, f.diagnostic.message
+
+
+def test_a_distance_just_under_the_cutoff_does_not_read_as_the_cutoff():
+    from fzc.tune.lint import _beside
+
+    assert _beside(0.09996, 0.1) == "0.09996" and _beside(0.1, 0.1) == "0.1"
+    assert _beside(0.1 - 2e-17, 0.1) == "just under 0.1" and _beside(0.123456, 0.1) == "0.123"

@@ -279,8 +279,9 @@ class _Linter:
                     if ov > self.delta_th or d < self.rho_cutoff:
                         self.warn("similar",
                                   f"sets '{p.term.name}' and '{q.term.name}' of '{o.name}' are "
-                                  f"hard to tell apart: overlap {_fmt(ov)} (eq 18, limit "
-                                  f"{self.delta_th:g}), distance {_fmt(d)} (eq 16, cutoff "
+                                  f"hard to tell apart: overlap {_beside(ov, self.delta_th)} "
+                                  f"(eq 18, limit {self.delta_th:g}), distance "
+                                  f"{_beside(d, self.rho_cutoff)} (eq 16, cutoff "
                                   f"{self.rho_cutoff:g})",
                                   q.term.name_span or q.term.span,
                                   hint="merge them, or move them apart")
@@ -577,6 +578,16 @@ class _Linter:
         self.unused()
         return sorted(self.found, key=lambda f: (f.diagnostic.line, f.diagnostic.col,
                                                  KINDS.index(f.kind)))
+
+
+def _beside(v: float, level: float) -> str:
+    """v with enough digits that it does not read as equal to level when it is not
+    (a distance of 0.09996 below a cutoff of 0.1 is not '0.1')."""
+    for digits in range(3, 10):
+        t = f"{v:.{digits}g}"
+        if v == level or float(t) != level:
+            return t
+    return f"just {'under' if v < level else 'over'} {level:g}"  # a rounding's width off
 
 
 def _below(v: float, level: float) -> str:
