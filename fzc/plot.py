@@ -43,8 +43,15 @@ def _save(fig, path) -> None:
 
         from .cliutil import write_atomic
 
+        import matplotlib
+
         buf = io.BytesIO()
-        fig.savefig(buf, format=Path(str(path)).suffix.lstrip(".").lower() or "png")
+        fmt = Path(str(path)).suffix.lstrip(".").lower() or "png"
+        # no dates and no random ids: the same figure is the same bytes in every format
+        meta = {"pdf": {"CreationDate": None}, "svg": {"Date": None},
+                "ps": {"CreationDate": None}, "eps": {"CreationDate": None}}.get(fmt)
+        with matplotlib.rc_context({"svg.hashsalt": "fzc"}):
+            fig.savefig(buf, format=fmt, **({"metadata": meta} if meta else {}))
         write_atomic(Path(str(path)), buf.getvalue())
     except OSError as e:
         raise FzError(Diagnostic(f"cannot write the figure: {e.strerror or e}", str(path)))

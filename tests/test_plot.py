@@ -80,6 +80,17 @@ def test_fzc_plot_writes_the_figure_without_traceback(tmp_path):
     assert plot_memberships(fzc.load(src), tmp_path / "q.png") == 2
 
 
+@pytest.mark.parametrize("suffix", ["png", "svg", "pdf"])
+def test_the_same_figure_is_the_same_bytes(tmp_path, suffix):
+    """No creation date, no random ids: a plot diffs clean in review, in any format."""
+    src = tmp_path / "p.fz"
+    src.write_text(TEXT)
+    outs = [tmp_path / f"{k}.{suffix}" for k in "ab"]
+    for out in outs:
+        assert CliRunner().invoke(plot, [str(src), "-o", str(out)]).exit_code == 0
+    assert outs[0].read_bytes() == outs[1].read_bytes()
+
+
 def test_an_infinite_range_is_drawn_over_its_sets():
     from fzc.terms import view_range
 
