@@ -681,12 +681,7 @@ class _SystemDiff:
         follow the inputs', the kernel's results the outputs'."""
         a, b = self.a.system, self.b.system
         inv = {v: k for k, v in self.names.var.items()}
-        old = [self.names.v(n) for n in a.input_names]
-        kept_old = [n for n in old if n in b.input_names]
-        kept_new = [n for n in b.input_names if inv.get(n, n) in a.input_names]
-        if kept_old != kept_new:
-            self.emit((-1,), "variable", "input order", ", ".join(kept_old),
-                      ", ".join(kept_new), "changed")
+        self._order("input order", a.input_names, b.input_names, inv)
         # inputs declared together share their terms (one set of parameters, named by
         # the first): a shared set split into sets of their own, or joined, is meaning
         for n in b.input_names:
@@ -702,12 +697,15 @@ class _SystemDiff:
                           "its own terms" if pb == n else f"the terms of {pb}", "changed")
         # output order too: the kernel's outputs and eval's columns follow it, and a
         # formula term reads the outputs declared before it at their final values
-        old = [self.names.v(n) for n in a.output_names]
-        kept_old = [n for n in old if n in b.output_names]
-        kept_new = [n for n in b.output_names if inv.get(n, n) in a.output_names]
+        self._order("output order", a.output_names, b.output_names, inv)
+
+    def _order(self, what: str, names_a, names_b, inv) -> None:
+        """The order of the names both sides have (old names in their new spelling)."""
+        kept_old = [n for n in (self.names.v(x) for x in names_a) if n in names_b]
+        kept_new = [n for n in names_b if inv.get(n, n) in names_a]
         if kept_old != kept_new:
-            self.emit((-1,), "variable", "output order", ", ".join(kept_old),
-                      ", ".join(kept_new), "changed")
+            self.emit((-1,), "variable", what, ", ".join(kept_old), ", ".join(kept_new),
+                      "changed")
 
     # ---------------------------------------------------------- terms
     def _match_owners(self, references: bool = False):
