@@ -339,7 +339,6 @@ class _Linter:
 
         t = Tables(self.system)
         self.tables = t
-        self._and, self._or = AND_NORMS[t.and_], OR_NORMS[t.or_]
         self._hedge = apply_hedges
         mirrors = {b.name: b for b in self.system.blocks if isinstance(b, ir.Mirror)}
         self.used: set = set()
@@ -363,9 +362,9 @@ class _Linter:
                 t.vars[v].derived is not None or self._formula_inputs(v, term)
                 or not getattr(t.vars[v], "enabled", True) for v, term, _ in atoms)
             if read_once:
-                self._and = AND_NORMS[r.norm("and", t.and_)]  # the rule's block's norms
-                self._or = OR_NORMS[r.norm("or", t.or_)]
-                hi = self._bounds(r.rule.condition, r)[1] * w
+                norms = (AND_NORMS[r.norm("and", t.and_)],  # the rule's block's own
+                         OR_NORMS[r.norm("or", t.or_)])
+                hi = self._bounds(r.rule.condition, r, norms)[1] * w
                 top = float(np.nan_to_num(hi, nan=0.0))
                 if top < self.eps:
                     self._dead(r, mirrors, top, exact=True)
@@ -470,7 +469,7 @@ class _Linter:
         return [p for n in term_names if n in v.terms for p in _term_knots(v.terms[n])
                 if w[0] <= p <= w[1]]
 
-    def _bounds(self, e, r):
+    def _bounds(self, e, r, norms):
         """(lowest, highest) strength of a read-once condition over the grid."""
         e = ir.strip_parens(e)
         if isinstance(e, ir.Is):
@@ -484,23 +483,19 @@ class _Linter:
             y = self._hedge(e.hedges, y)
             return float(np.nanmin(y)), float(np.nanmax(y))
         if isinstance(e, ir.Not):
-            lo, hi = self._bounds(e.operand, r)
+            lo, hi = self._bounds(e.operand, r, norms)
             return 1.0 - hi, 1.0 - lo
         if isinstance(e, (ir.And, ir.Or)):
-            norm = self._and if isinstance(e, ir.And) else self._or
-            b = [self._bounds(x, r) for x in e.operands]
+            norm = norms[0] if isinstance(e, ir.And) else norms[1]
+            b = [self._bounds(x, r, norms) for x in e.operands]
             from ..compile.ref_ops import fold
             return (float(fold(norm, [np.float64(x[0]) for x in b])),
                     float(fold(norm, [np.float64(x[1]) for x in b])))
         if isinstance(e, ir.Var):  # a named condition: the system's norms, not the block's
             from ..compile.ref_ops import AND_NORMS, OR_NORMS
 
-            kept = self._and, self._or
-            self._and, self._or = AND_NORMS[self.tables.and_], OR_NORMS[self.tables.or_]
-            try:
-                return self._bounds(self.tables.conditions[e.name].expr, None)
-            finally:
-                self._and, self._or = kept
+            return self._bounds(self.tables.conditions[e.name].expr, None,
+                                (AND_NORMS[self.tables.and_], OR_NORMS[self.tables.or_]))
         return 0.0, 1.0
 
     def _sampled(self, sampled, mirrors):
