@@ -258,14 +258,15 @@ def test_a_dropped_formula_takes_the_rules_that_use_it_and_the_fcl_reads_back():
     _same(kept, back, np.linspace(0, 1, 41)[:, None])
 
 
-def test_fis_refuses_hybrids_tsukamoto_and_conclusion_hedges():
+def test_fis_refuses_hybrids_and_tsukamoto():
     text = HYBRID.replace("  output t\n", "  output t in [0, 1]\n")
     with pytest.raises(FzError) as e:
         interop.export_text(text, "fis", "hy.fz")
     msg = str(e.value)
     assert "the Tsukamoto output 'k'" in msg
     assert "the defuzzifier or aggregation of 't'" in msg
-    assert "one term per output without hedges" in msg
+    # a hedged TSK conclusion is one of fuzzylite's codes (1.2: very), not refused
+    assert "rule 1" not in msg
 
 
 HELD_MAMDANI = """\

@@ -253,3 +253,77 @@ def test_a_sugeno_fis_with_a_mamdani_defuzzifier_is_an_error_at_it():
     line = text[:text.index("DefuzzMethod")].count("\n") + 1
     assert len(e.value.diagnostics) == 1 and (d.line, d.col) == (line, 14)
     assert "a sugeno FIS defuzzifies by 'wtaver' or 'wtsum', not 'centroid'" in d.message
+
+
+NEGATED = """\
+[System]
+Name='neg'
+Type='mamdani'
+NumInputs=1
+NumOutputs=1
+AndMethod='min'
+OrMethod='max'
+ImpMethod='min'
+AggMethod='max'
+DefuzzMethod='centroid'
+
+[Input1]
+Name='x'
+Range=[0 10]
+MF1='lo':'trimf',[0 0 10]
+MF2='hi':'trimf',[0 10 10]
+
+[Output1]
+Name='y'
+Range=[0 1]
+MF1='a':'trimf',[0 0 1]
+MF2='b':'trimf',[0 1 1]
+
+[Rules]
+1, -1 (1) : 1
+2, 2 (0.5) : 1
+"""
+
+
+def _matlab_negated(x):
+    """MATLAB's reading of NEGATED, by hand: rule 1 clips the complement of a's set
+    (1 - a(y)) at lo(x); rule 2 clips b at 0.5 hi(x); max; centroid over fzc's 1000
+    midpoints of [0, 1] (the one sampling difference docs/interop.md lists)."""
+    y = (np.arange(1000) + 0.5) / 1000
+    lo, hi = 1 - x / 10, x / 10
+    agg = np.maximum(np.minimum(lo, 1 - (1 - y)), np.minimum(0.5 * hi, y))
+    return (agg * y).sum() / agg.sum()
+
+
+def test_a_negated_mamdani_conclusion_complements_the_output_set_as_matlab_does():
+    """`1, -1` concluded `y is not a` under `hedges: strength` (fuzzylite's
+    reading, min(1 - w, a(y))), which gave NaN at x = 0 where MATLAB gives 2/3."""
+    fz = imp(NEGATED).text
+    assert "then y is not a" in fz and "hedges" not in fz
+    xs = np.array([0.0, 2.5, 5.0, 10.0])
+    got = fzc.load_text(fz).compile(backend="reference").batch(xs[:, None])[:, 0]
+    np.testing.assert_allclose(got, [_matlab_negated(x) for x in xs], rtol=1e-9)
+
+
+def test_a_negated_mamdani_conclusion_exports_to_fis_and_reads_back():
+    fz = imp(NEGATED).text
+    out = interop.export_text(fz, "fis", "neg.fz").text
+    assert "1, -1 (1) : 1" in out
+    xs = np.linspace(0, 10, 21)[:, None]
+    a = fzc.load_text(fz).compile(backend="reference").batch(xs)
+    b = fzc.load_text(imp(out).text).compile(backend="reference").batch(xs)
+    np.testing.assert_array_equal(a, b)
+    # fuzzylite hedges a conclusion's degree: FLL cannot say "the set's complement"
+    with pytest.raises(FzError, match="FLL cannot carry: rule 1: the hedge 'not'"):
+        interop.export_text(fz, "fll", "neg.fz")
+
+
+def test_a_strength_hedged_mamdani_conclusion_is_not_exported_to_fis():
+    """`hedges: strength` (an FLL file's reading) hedges the rule's degree: MATLAB's
+    negated conclusion means the set's complement, so FIS cannot carry it."""
+    fz = imp(NEGATED).text.replace("  resolution: 1000\n", "  resolution: 1000\n"
+                                   "  hedges: strength\n")
+    assert "hedges: strength" in fz
+    with pytest.raises(FzError, match="FIS cannot carry: rule 1: the hedge 'not' in its "
+                       "conclusion .MATLAB applies a conclusion's not to the output set"):
+        interop.export_text(fz, "fis", "neg.fz")

@@ -1,7 +1,9 @@
 """MATLAB Fuzzy Logic Toolbox `.fis` text <-> the engine model (model.py).
 
 Read as fuzzylite's FisImporter reads it (so a `.fis` file gives the
-results fuzzylite gives for it), for both `mamfis` (Type='mamdani') and
+results fuzzylite gives for it) but for a negated Mamdani conclusion, read as
+MATLAB reads it (the complement of the output's set: `y is not a` with the
+hedges on the term's membership, where fuzzylite hedges the rule's degree), for both `mamfis` (Type='mamdani') and
 `sugfis` (Type='sugeno') files, with rules in any of MATLAB's encodings:
 
     1 1, 1 (1) : 2                                    indexed (writefis)
@@ -369,9 +371,13 @@ def _rule_codes(eng: m.Engine, r: m.Rule) -> Optional[str]:
     oindex = {v.name: i for i, v in enumerate(eng.outputs)}
     for c in r.consequents:
         i = oindex[c.var]
-        if outs[i] != "0" or c.hedges:
+        hedges = tuple(c.hedges)
+        neg = hedges[:1] == ("not",)
+        code = HEDGE_CODE.get(hedges[1:] if neg else hedges)
+        if outs[i] != "0" or code is None or code == 0.99:
             return None
-        outs[i] = str([t.name for t in eng.outputs[i].terms].index(c.term) + 1)
+        k = [t.name for t in eng.outputs[i].terms].index(c.term) + 1
+        outs[i] = ("-" if neg else "") + _n(k + code)
     w = 1.0 if r.weight is None else r.weight
     return f"{' '.join(ins)}, {' '.join(outs)} ({_n(w)}) : {'2' if ops == {'or'} else '1'}"
 
@@ -440,7 +446,7 @@ def limits(eng: m.Engine) -> List[Dropped]:
             elif _rule_codes(eng, r) is None:
                 out.append(Dropped(f"rule {r.label}: a FIS rule joins at most one term per "
                                    f"input with one connector, and one term per output "
-                                   f"without hedges",
+                                   f"(with not or one of fuzzylite's hedge codes)",
                                    span(r)))
             else:
                 keep.append(r)

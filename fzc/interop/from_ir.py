@@ -64,6 +64,12 @@ class _Skip(Exception):
     """A rule that cannot be written; the reason is already recorded."""
 
 
+_CONCLUSION_HEDGES = ("FuzzyLite applies a conclusion's hedge to the rule's degree, not "
+                      "to the term",
+                      "MATLAB applies a conclusion's not to the output set, not to the "
+                      "rule's degree")
+
+
 class Builder:
     """ir.System -> model.Engine, with every loss recorded in `dropped`."""
 
@@ -71,6 +77,7 @@ class Builder:
         self.system = system
         self.smap = smap
         self.nots = fmt == "fcl"  # the target has NOT (...) and rule labels (FCL)
+        self.fmt = fmt
         self.t = Tables(system)
         self.dropped: List[Dropped] = []
         self.kind = system.kind
@@ -314,6 +321,7 @@ class Builder:
         to rules of their own (same condition and weight)."""
         groups: List[List[m.Prop]] = []
         carried: Optional[Tuple[str, ...]] = None  # None: no group open
+        own: Optional[int] = None  # the group of conclusions whose hedges are their own
         for c in r.rule.consequents:
             o = self.t.outputs[c.output]
             neg = c.output in r.negate
@@ -322,14 +330,21 @@ class Builder:
                 term = self._assign(c, r, neg)
             else:
                 want = tuple(c.hedges)
-                if want and o.kind == "mamdani" and self.t.hedges != "strength":
+                if want and o.kind == "mamdani" and \
+                        (self.t.hedges == "strength") == (self.fmt == "fis"):
                     self.drop(f"rule {r.label}: the hedge '{' '.join(want)}' in its "
-                              f"conclusion (FuzzyLite applies a conclusion's hedge to the "
-                              f"rule's degree, not to the term)", r.rule)
+                              f"conclusion ({_CONCLUSION_HEDGES[self.fmt == 'fis']})", r.rule)
                     raise _Skip()
                 term = c.term
                 if neg:
                     term = self._negated(c.output, o.terms[c.term])
+            if self.fmt == "fis" and o.kind == "mamdani":
+                # MATLAB: a Mamdani conclusion's hedges (not) are its own, on its set
+                if own is None:
+                    own = len(groups)
+                    groups.append([])
+                groups[own].append(m.Prop(c.output, want, term))
+                continue
             if carried is not None and want[len(want) - len(carried):] == carried \
                     and len(want) >= len(carried):
                 written = want[:len(want) - len(carried)]

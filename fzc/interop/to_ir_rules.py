@@ -276,9 +276,15 @@ class RuleConverter:
                 self.p.error(f"output '{c.var}' has no term '{c.term}'", c.term_pos)
                 ok = False
                 continue
+            weighed = self.kinds.get(c.var) in ("tsk", "tsukamoto")
+            if self.eng.fmt == "fis" and not weighed:
+                # MATLAB complements a negated Mamdani conclusion's output set: the
+                # hedges are the conclusion's own, on the term's membership
+                cons.append(ir.IsTerm(c.var, c.term, tuple(c.hedges)))
+                continue
             if o.enabled:  # fuzzylite hedges no degree for a disabled output
                 carried = tuple(c.hedges) + carried
-            if carried and self.kinds.get(c.var) not in ("tsk", "tsukamoto"):
+            if carried and not weighed:
                 self.strength_hedges = True  # the system says `hedges: strength`
             cons.append(ir.IsTerm(c.var, c.term, carried))
         if r.weight is not None and r.weight != r.weight:
