@@ -293,17 +293,23 @@ def _check_state(d: Dict[str, Any], algorithm: str, settings: Settings, bounds: 
         raise FzError("the checkpoint was written with different settings: " + ", ".join(diff))
 
 
-# ---------------------------------------------------------------- M-GA-PSO
+# ---------------------------------------------------------------- the shared swarm
 
 
-class MGAPSO:
-    """Multi-objective hybrid GA-PSO (paper section III); minimises every objective."""
+class _Swarm:
+    """What M-GA-PSO and the PSO baseline share: the bounds, the structure hook, the
+    population (positions X, labels L, velocities V), personal-best positions and
+    labels, the archive of the best points seen, and the checkpoint of all of it.
 
-    algorithm = "mgapso"
+    A subclass names its archive's checkpoint keys (`_archive`: "B" for the
+    local-best bank, "A" for PSO's archive) and adds its own state through
+    `_own_state` and `_read_own_state`."""
+
+    algorithm = ""
+    _archive = "B"
 
     def __init__(self, lower, upper, n_obj: int, rng: np.random.Generator,
-                 settings: Settings = Settings(), x0=None,
-                 structure: Optional[Structure] = None):
+                 settings: Settings, x0, structure: Optional[Structure]):
         if not isinstance(rng, np.random.Generator):
             raise TypeError("rng must be a numpy.random.Generator")
         if int(n_obj) < 1:
@@ -321,19 +327,91 @@ class MGAPSO:
         nl = int(self.structure.n_labels)
         self._X, self._L = _initial(self.bounds, self.structure, rng, pop, x0)
         self._V = np.zeros((pop, self.n))
-        self._new = np.ones(pop, dtype=bool)
         self._PX = self._X.copy()
-        self._PF = np.full((pop, self.n_obj), np.inf)
         self._PL = self._L.copy()
         self._BX = np.zeros((0, self.n))
         self._BF = np.zeros((0, self.n_obj))
         self._BL = np.zeros((0, nl), dtype=np.int64)
 
-    # ------------------------------------------------------------ ask/tell
-
     def ask(self) -> np.ndarray:
         """The (pop, n) positions to evaluate next."""
         return self._X.copy()
+
+    def front(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The archive: (X (k, n), F (k, n_obj), labels (k, n_labels))."""
+        return self._BX.copy(), self._BF.copy(), self._BL.copy()
+
+    # ------------------------------------------------------------ checkpoint
+
+    def _own_state(self) -> Dict[str, Any]:
+        return {}
+
+    def _read_own_state(self, d: Dict[str, Any]) -> Dict[str, Any]:
+        """A subclass's own part of a state dict, checked: {attribute: value}, set
+        only once the whole state has been accepted."""
+        return {}
+
+    def state_dict(self) -> Dict[str, Any]:
+        """The whole state: numpy arrays, ints, strs and the generator's state."""
+        a = self._archive
+        return {
+            "algorithm": self.algorithm, "version": 1,
+            "settings": self.settings.to_dict(),
+            "n": self.n, "n_obj": self.n_obj,
+            "lower": self.lower.copy(), "upper": self.upper.copy(),
+            "iteration": int(self.iteration), "evaluations": int(self.evaluations),
+            "X": self._X.copy(), "L": self._L.copy(), "V": self._V.copy(),
+            "PX": self._PX.copy(), "PL": self._PL.copy(),
+            a + "X": self._BX.copy(), a + "F": self._BF.copy(), a + "L": self._BL.copy(),
+            **self._own_state(),
+            "rng": _rng_state(self.rng),
+        }
+
+    def load_state_dict(self, d: Dict[str, Any]) -> None:
+        """Restore a `state_dict` (arrays may come back as lists): the run continues
+        with exactly the draws of an uninterrupted one. Nothing changes where the
+        state is refused."""
+        _check_state(d, self.algorithm, self.settings, self.bounds, self.n_obj)
+        pop, n, m = self.settings.pop, self.n, self.n_obj
+        nl = int(self.structure.n_labels)
+        a = self._archive
+        nb = len(d[a + "F"])
+        st, b = self.structure, self.bounds
+        X = _saved_positions(d["X"], (pop, n), b)
+        L = _saved_labels(d["L"], (pop, nl), st)
+        V = _saved_numbers(d["V"], (pop, n), "velocities")
+        PX = _saved_positions(d["PX"], (pop, n), b)
+        PL = _saved_labels(d["PL"], (pop, nl), st)
+        BX = _saved_positions(d[a + "X"], (nb, n), b)
+        BF = _saved_numbers(d[a + "F"], (nb, m), "objectives")
+        BL = _saved_labels(d[a + "L"], (nb, nl), st)
+        own = self._read_own_state(d)
+        _set_rng_state(self.rng, d["rng"])
+        for k, v in own.items():
+            setattr(self, k, v)
+        self._X, self._L, self._V = X, L, V
+        self._PX, self._PL = PX, PL
+        self._BX, self._BF, self._BL = BX, BF, BL
+        self.iteration = int(d["iteration"])
+        self.evaluations = int(d["evaluations"])
+
+
+# ---------------------------------------------------------------- M-GA-PSO
+
+
+class MGAPSO(_Swarm):
+    """Multi-objective hybrid GA-PSO (paper section III); minimises every objective."""
+
+    algorithm = "mgapso"
+
+    def __init__(self, lower, upper, n_obj: int, rng: np.random.Generator,
+                 settings: Settings = Settings(), x0=None,
+                 structure: Optional[Structure] = None):
+        super().__init__(lower, upper, n_obj, rng, settings, x0, structure)
+        self._new = np.ones(settings.pop, dtype=bool)
+        self._PF = np.full((settings.pop, self.n_obj), np.inf)
+
+    # ------------------------------------------------------------ ask/tell
 
     def tell(self, F) -> None:
         """Objectives (pop, n_obj) of the positions of the last `ask`, minimised;
@@ -368,10 +446,6 @@ class MGAPSO:
         self._new[rest] = True
         self.iteration += 1
         self.evaluations += pop
-
-    def front(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The local-best bank: (X (k, n), F (k, n_obj), labels (k, n_labels))."""
-        return self._BX.copy(), self._BF.copy(), self._BL.copy()
 
     # ------------------------------------------------------------ M-PSO
 
@@ -505,42 +579,10 @@ class MGAPSO:
 
     # ------------------------------------------------------------ checkpoint
 
-    def state_dict(self) -> Dict[str, Any]:
-        """The whole state: numpy arrays, ints, strs and the generator's state."""
-        return {
-            "algorithm": self.algorithm, "version": 1,
-            "settings": self.settings.to_dict(),
-            "n": self.n, "n_obj": self.n_obj,
-            "lower": self.lower.copy(), "upper": self.upper.copy(),
-            "iteration": int(self.iteration), "evaluations": int(self.evaluations),
-            "X": self._X.copy(), "L": self._L.copy(), "V": self._V.copy(),
-            "new": self._new.copy(),
-            "PX": self._PX.copy(), "PF": self._PF.copy(), "PL": self._PL.copy(),
-            "BX": self._BX.copy(), "BF": self._BF.copy(), "BL": self._BL.copy(),
-            "rng": _rng_state(self.rng),
-        }
+    def _own_state(self) -> Dict[str, Any]:
+        return {"new": self._new.copy(), "PF": self._PF.copy()}
 
-    def load_state_dict(self, d: Dict[str, Any]) -> None:
-        """Restore a `state_dict` (arrays may come back as lists): the run continues
-        with exactly the draws of an uninterrupted one."""
-        _check_state(d, self.algorithm, self.settings, self.bounds, self.n_obj)
-        pop, n, m = self.settings.pop, self.n, self.n_obj
-        nl = int(self.structure.n_labels)
-        nb = len(d["BF"])
-        st, b = self.structure, self.bounds
-        X = _saved_positions(d["X"], (pop, n), b)
-        L = _saved_labels(d["L"], (pop, nl), st)
-        V = _saved_numbers(d["V"], (pop, n), "velocities")
-        new = _arr(d["new"], bool, (pop,))
-        PX = _saved_positions(d["PX"], (pop, n), b)
-        PF = _saved_numbers(d["PF"], (pop, m), "objectives")
-        PL = _saved_labels(d["PL"], (pop, nl), st)
-        BX = _saved_positions(d["BX"], (nb, n), b)
-        BF = _saved_numbers(d["BF"], (nb, m), "objectives")
-        BL = _saved_labels(d["BL"], (nb, nl), st)
-        _set_rng_state(self.rng, d["rng"])
-        self._X, self._L, self._V, self._new = X, L, V, new
-        self._PX, self._PF, self._PL = PX, PF, PL
-        self._BX, self._BF, self._BL = BX, BF, BL
-        self.iteration = int(d["iteration"])
-        self.evaluations = int(d["evaluations"])
+    def _read_own_state(self, d: Dict[str, Any]) -> Dict[str, Any]:
+        pop = self.settings.pop
+        return {"_new": _arr(d["new"], bool, (pop,)),
+                "_PF": _saved_numbers(d["PF"], (pop, self.n_obj), "objectives")}
