@@ -718,3 +718,15 @@ def test_a_recording_that_would_not_fit_in_memory_is_an_error_at_max_steps(ctl, 
     assert run_episode(w, ctl, record=False).steps > 0
     monkeypatch.setattr(scenario, "_available_memory", lambda: None)  # not known: tried
     assert run_episode(w, ctl).robots[0].trajectory.shape[1] == 3
+
+    def no_memory(*a, **k):
+        raise MemoryError
+
+    with monkeypatch.context() as m:  # not known, and the allocation fails
+        m.setattr(scenario.np, "full", no_memory)
+        with pytest.raises(FzError) as e:
+            run_episode(w, ctl)
+    msg = str(e.value)
+    assert msg.startswith("w.toml:3: error: [world] max_steps: recording the episode "
+                          "(2 robots, up to 50 steps) needs"), msg
+    assert "GiB" in msg and "free" not in msg, msg

@@ -329,18 +329,16 @@ def _available_memory() -> Optional[int]:
 def _records(P: int, T: int, n: int, S: int, record: bool, world=None):
     """The episode's records (poses, scans, speeds, behaviours), sized for the step cap:
     refused with an error at [world] max_steps where they would not fit in memory."""
-    T1 = T + 1 if record else 0
-    if record:
-        need = 8 * P * (T1 * n * 3 + T * n * (S + 2))
-        free = _available_memory()
-        if free is not None and need > free:
-            _too_big(world, need, free)
+    T1, T0 = (T + 1, T) if record else (0, 0)
+    need = 8 * P * (T1 * n * 3 + T0 * n * (S + 2))
+    free = _available_memory() if record else None
+    if free is not None and need > free:
+        _too_big(world, need, free)
     try:
-        return (np.full((P, T1, n, 3), np.nan), np.full((P, T if record else 0, n, S), np.nan),
-                np.full((P, T if record else 0, n), np.nan),
-                np.full((P, T if record else 0, n), -1, dtype=np.int64))
+        return (np.full((P, T1, n, 3), np.nan), np.full((P, T0, n, S), np.nan),
+                np.full((P, T0, n), np.nan), np.full((P, T0, n), -1, dtype=np.int64))
     except MemoryError:
-        _too_big(world, 8 * P * (T1 * n * 3 + T * n * (S + 2)), None)
+        _too_big(world, need, None)
 
 
 def _too_big(world, need: int, free: Optional[int]):
