@@ -216,3 +216,82 @@ def test_a_bad_fcl_file_is_an_error_at_path_line_col(change, message, at):
     d = e.value.diagnostics[0]
     assert message in d.message
     assert (d.path, d.line, d.col) == ("bad.fcl", line, col)
+
+
+SINGLETONS = """\
+FUNCTION_BLOCK s
+VAR_INPUT x : REAL; END_VAR
+VAR_OUTPUT y : REAL; END_VAR
+FUZZIFY x
+    RANGE := (0 .. 10);
+    TERM lo := (0, 1) (10, 0);
+    TERM five := 5;
+    TERM six := SINGLETON 6;
+END_FUZZIFY
+DEFUZZIFY y
+    RANGE := (0 .. 1);
+    TERM a := (0, 1) (1, 0);
+    TERM b := (0, 0) (1, 1);
+    METHOD : COG;
+END_DEFUZZIFY
+RULEBLOCK r
+    AND : MIN;
+    ACT : MIN;
+    ACCU : MAX;
+    RULE 1 : IF x IS lo THEN y IS a;
+    RULE 2 : IF x IS five THEN y IS b;
+    RULE 3 : IF x IS six THEN y IS b;
+END_RULEBLOCK
+END_FUNCTION_BLOCK
+"""
+
+
+def test_a_singleton_input_term_is_one_at_its_point_only():
+    """`TERM five := 5;` was fuzzylite's Constant: a membership of 5 for every x."""
+    fz = imp(SINGLETONS).text
+    assert "five = rectangle(5, 5)" in fz and "six = rectangle(6, 6)" in fz
+    k = fzc.load_text(fz).compile(backend="reference")
+    lo_only = k.batch(np.array([[4.0], [5.5], [7.0]]))[:, 0]
+    alone = fzc.load_text(fz.replace("rule: if x is five then y is b\n", "").replace(
+        "rule: if x is six then y is b\n", "")).compile(backend="reference")
+    np.testing.assert_array_equal(lo_only, alone.batch(np.array([[4.0], [5.5], [7.0]]))[:, 0])
+    at5, at6 = k.batch(np.array([[5.0], [6.0]]))[:, 0]
+    assert at5 > alone.batch(np.array([[5.0]]))[0, 0] and at6 > 0.5  # b (1 at 1) fires
+
+
+def test_a_singleton_output_under_an_integral_method_is_an_error_at_it():
+    text = SINGLETONS.replace("TERM b := (0, 0) (1, 1);", "TERM b := 0.8;")
+    with pytest.raises(FzError) as e:
+        imp(text, "s.fcl")
+    d = e.value.diagnostics[0]
+    line = text[:text.index("TERM b := 0.8")].count("\n") + 1
+    assert (d.line, d.col) == (line, 10)
+    assert "'b' of 'y' is a singleton, which METHOD COG cannot defuzzify" in d.message
+    assert "COGS" in d.hint
+    # under COGS it is the TSK constant a rule's degree weighs
+    ok = imp(text.replace("TERM a := (0, 1) (1, 0);", "TERM a := 0.1;").replace(
+        "METHOD : COG;", "METHOD : COGS;"), "s.fcl").text
+    assert "a = constant(0.1)" in ok and "b = constant(0.8)" in ok
+
+
+def test_fuzzylites_constant_membership_is_written_by_class_and_reads_back():
+    """A constant membership (an input's, or a Mamdani output's) exports as
+    `Constant 0.3`, which reads back the same; a bare 0.3 would be a singleton."""
+    fz = """\
+system c: mamdani
+  resolution: 1000
+  input x in [0, 1]
+    lo = ramp(1, 0)
+    some = formula(0.3)
+  output y in [0, 1]
+    a = triangle(0, 0, 1)
+    flat = formula(0.4)
+  rule: if x is lo then y is a
+  rule: if x is some then y is flat
+"""
+    out = interop.export_text(fz, "fcl", "c.fz").text
+    assert "TERM some := Constant 0.3;" in out and "TERM flat := Constant 0.4;" in out
+    X = np.linspace(0, 1, 21)[:, None]
+    a = fzc.load_text(fz).compile(backend="reference").batch(X)
+    b = fzc.load_text(imp(out).text).compile(backend="reference").batch(X)
+    np.testing.assert_allclose(b, a, rtol=1e-12, equal_nan=True)

@@ -4,7 +4,9 @@ One FUNCTION_BLOCK with VAR_INPUT / VAR_OUTPUT declarations, a FUZZIFY
 section per input, a DEFUZZIFY section per output and RULEBLOCKs. The reader
 takes the standard and the dialects jFuzzyLogic and fuzzylite write:
 
-- terms: points `(x, y) (x, y) ...`, singletons `5` / `SINGLETON 5`,
+- terms: points `(x, y) (x, y) ...`, singletons `5` / `SINGLETON 5` (1 at 5
+  only: Rectangle(5, 5) on an input, a TSK constant on a COGS output, an error
+  under an integral METHOD),
   jFuzzyLogic's `TRIAN a b c`, `TRAPE a b c d`, `GAUSS mean sd`,
   `GBELL a b mean`, `SIGM gain center`, `DSIGM g1 c1 g2 c2`, and fuzzylite's
   class names with fuzzylite's parameters (`Triangle 0 1 2`);
@@ -88,6 +90,7 @@ class _Reader:
         self.i = 0
         self.eng = m.Engine(fmt="fcl")
         self.warnings: List[Tuple[str, Pos]] = []
+        self.singletons: List[m.Term] = []  # terms written as a bare number or SINGLETON
 
     # ------------------------------------------------------------ tokens
     def pos_of(self, off: int, width: int = 1) -> Pos:
@@ -301,6 +304,7 @@ class _Reader:
             return t
         if self.peek() is not None and self.toks[self.i][0] == "n":
             t.kind, t.params = "Constant", [self.number()]
+            self.singletons.append(t)
             return t
         kind, kp = self.name("a term kind, a number or points")
         vals = []
@@ -312,6 +316,8 @@ class _Reader:
                 raise self.fail(f"{kind.upper()} takes {len(order)} parameters, found "
                                 f"{len(vals)}", kp)
             t.kind, t.params = cls, [vals[i] for i in order]
+            if kind.upper() == "SINGLETON":
+                self.singletons.append(t)
             return t
         cls = next((c for c in m.TERM_KINDS if c == kind or c.upper() == kind.upper()), None)
         if cls is None or cls == "Function":
@@ -393,9 +399,32 @@ class _Reader:
                     if o is not None and o.role == "output" and o.aggregation is None:
                         o.aggregation = b.aggregation
                         o.where["aggregation"] = b.at("aggregation")
+        self.resolve_singletons()
         for v in self.eng.inputs + self.eng.outputs:
             if "range" not in v.where:
                 self.guess_range(v)
+
+    def resolve_singletons(self) -> None:
+        """A singleton (`TERM t := 5;`) is 1 at its point and 0 elsewhere (IEC 61131-7,
+        jFuzzyLogic): on an input, Rectangle(5, 5); on an output that COGS or COGSS
+        defuzzifies, the point a rule's degree weighs (a TSK constant). An integral
+        METHOD (COG, COA, MM, LM, RM) has no area to take from a singleton: an error.
+        (fuzzylite reads a number as a constant membership everywhere; its Constant
+        class, `TERM t := Constant 0.5;`, still says that.)"""
+        ids = {id(t) for t in self.singletons}
+        for v in self.eng.inputs + self.eng.outputs:
+            for t in v.terms:
+                if id(t) not in ids:
+                    continue
+                if v.role == "input":
+                    t.kind, t.params = "Rectangle", [t.params[0], t.params[0]]
+                elif v.defuzzifier in m.INTEGRAL:
+                    method = {c: k for k, c in METHOD.items()}[v.defuzzifier]
+                    raise self.fail(
+                        f"'{t.name}' of '{v.name}' is a singleton, which METHOD {method} "
+                        f"cannot defuzzify (a singleton has no area)", t.pos,
+                        hint="METHOD : COGS takes singletons; a constant membership "
+                             "everywhere (fuzzylite's) is written 'Constant 0.5'")
 
     def guess_range(self, v: m.Variable) -> None:
         xs: List[float] = []
@@ -469,9 +498,9 @@ def limits(eng: m.Engine) -> List[Dropped]:
     return out
 
 
-def _term(t: m.Term) -> str:
-    if t.kind == "Constant":
-        return _n(t.params[0])
+def _term(t: m.Term, v: m.Variable) -> str:
+    if t.kind == "Constant":  # a singleton where COGS takes it; else fuzzylite's class
+        return _n(t.params[0]) if v.defuzzifier in m.WEIGHTED else f"Constant {_n(t.params[0])}"
     if t.kind == "Discrete" and t.height == 1.0:
         return " ".join(f"({_n(x)}, {_n(y)})" for x, y in zip(t.params[0::2], t.params[1::2]))
     vals = list(t.params) + ([] if t.height == 1.0 else [t.height])
@@ -496,12 +525,12 @@ def write_fcl(eng: m.Engine) -> str:
     for v in eng.inputs:
         out += [f"FUZZIFY {v.name}", f"  RANGE := ({_n(v.lo)} .. {_n(v.hi)});"]
         out += [] if v.enabled else ["  ENABLED : FALSE;"]  # fuzzylite's
-        out += [f"  TERM {t.name} := {_term(t)};" for t in v.terms]
+        out += [f"  TERM {t.name} := {_term(t, v)};" for t in v.terms]
         out += ["END_FUZZIFY", ""]
     for v in eng.outputs:
         out += [f"DEFUZZIFY {v.name}", f"  RANGE := ({_n(v.lo)} .. {_n(v.hi)});"]
         out += [] if v.enabled else ["  ENABLED : FALSE;"]
-        out += [f"  TERM {t.name} := {_term(t)};" for t in v.terms]
+        out += [f"  TERM {t.name} := {_term(t, v)};" for t in v.terms]
         out.append(f"  METHOD : {inv_m.get(v.defuzzifier, 'NONE')};")
         if v.aggregation:
             out.append(f"  ACCU : {inv_s[v.aggregation]};")
