@@ -230,3 +230,33 @@ def test_infinite_tsk_consequents_where_the_default_is_nan():
     for defuzz in ("WeightedAverage", "WeightedSum"):
         got = conforms(inputs_with() + t.replace("WeightedAverage", defuzz) + block(rules))
         assert "a = formula(inf)" in got and "b = formula(inf*u + -0.3*v + 0.1)" in got
+
+
+# ---------------------------------------------------------------- an output concluded twice
+
+
+@pytest.mark.parametrize("act", ["General", "Threshold >= 0.300"])
+def test_a_rule_that_concludes_an_output_twice_is_split_as_fuzzylite_reads_it(act):
+    """`then y is b and y is c` was 'a gap in fzc's importer' (a .fz rule concludes an
+    output once); under General or Threshold activation it is two rules."""
+    rules = ["if x is lo then y is a and y is c and z is b",
+             "if v is hi then y is very b and z is a and z is c with 0.5"]
+    got = conforms(HEAD + mamdani("y") + mamdani("z") + block(rules, act=act))
+    assert "rule: if x is lo then y is a, z is b\n" in got
+    assert "rule: if x is lo then y is c\n" in got
+    tsk_rules = ["if x is lo then t is a and t is b", "if v is lo then t is b"]
+    conforms(HEAD + tsk("t") + block(tsk_rules, act=act, conj="AlgebraicProduct"))
+    said = interop.import_text(HEAD + mamdani("y") + mamdani("z") + block(rules, act=act),
+                               "e.fll")
+    assert any("concludes 'y' twice: it becomes 2 rules" in w.message for w in said.warnings)
+
+
+def test_a_rule_that_concludes_an_output_twice_under_a_counting_activation_is_refused():
+    rules = ["if x is lo then y is a and y is c"]
+    text = HEAD + mamdani("y") + block(rules, act="Highest 1")
+    with pytest.raises(FzError) as e:
+        interop.import_text(text, "e.fll")
+    d = e.value.diagnostics[0]
+    line = text.splitlines()[d.line - 1]
+    assert line[d.col - 1:].startswith("y is c")
+    assert "concludes 'y' twice, in a block whose activation is Highest" in d.message

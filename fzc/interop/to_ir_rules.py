@@ -258,7 +258,7 @@ class RuleConverter:
         return name
 
     # ------------------------------------------------------------ rules
-    def rule(self, r: m.Rule) -> Optional[ir.Rule]:
+    def rule(self, r: m.Rule) -> Optional[List[ir.Rule]]:
         cond = self.condition(r.antecedent)
         cons = []
         ok = cond is not None
@@ -308,7 +308,29 @@ class RuleConverter:
                 self.own_norms.setdefault((c.var, c.term), f"'{self.block.name}'")
             self.norm_sets.setdefault((c.var, c.term), set()).add(self._own_key())
         weight = None if r.weight is None or r.weight == 1.0 else num(r.weight)
-        return ir.Rule(self._label(r), cond, tuple(cons), weight)
+        groups: List[List[ir.IsTerm]] = []  # a .fz rule concludes an output once
+        for c in cons:
+            g = next((g for g in groups if all(x.output != c.output for x in g)), None)
+            if g is None:
+                groups.append([c])
+            else:
+                g.append(c)
+        if len(groups) > 1:
+            act = self.block.activation if self.block is not None else None
+            twice = next(c for c in r.consequents[1:]
+                         if [x.var for x in r.consequents].count(c.var) > 1)
+            if act not in (None, "General", "Threshold"):
+                # First, Last, Highest, Lowest and Proportional count rules: a split
+                # rule would count twice
+                self.p.missing(f"a rule that concludes '{twice.var}' twice, in a block "
+                               f"whose activation is {act}", twice.pos)
+                return []
+            self.p.warn(f"the rule concludes '{twice.var}' twice: it becomes "
+                        f"{len(groups)} rules with its condition and weight (the same "
+                        f"under {act or 'General'} activation)", twice.pos)
+        label = self._label(r)
+        return [ir.Rule(label if k == 0 else None, cond, tuple(g), weight)
+                for k, g in enumerate(groups or [[]])]
 
     def _label(self, r: m.Rule) -> Optional[str]:
         self.position += 1
@@ -337,7 +359,7 @@ class RuleConverter:
         self.plan_labels()
         for i, b in enumerate(eng.blocks):
             self.block = b
-            rules = [x for x in (self.rule(r) for r in b.rules) if x is not None]
+            rules = [x for r in b.rules for x in (self.rule(r) or ())]
             if alone:
                 items.extend(rules)
                 continue
