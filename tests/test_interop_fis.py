@@ -327,3 +327,46 @@ def test_a_strength_hedged_mamdani_conclusion_is_not_exported_to_fis():
     with pytest.raises(FzError, match="FIS cannot carry: rule 1: the hedge 'not' in its "
                        "conclusion .MATLAB applies a conclusion's not to the output set"):
         interop.export_text(fz, "fis", "neg.fz")
+
+
+def test_fis_names_become_identifiers_and_the_import_exports_again():
+    """MATLAB names may hold spaces and signs; they stayed in backquotes, and the
+    import could not be exported to any format. A # inside quotes is no comment."""
+    text = (TIPPER_FIS.replace("Name='service'", "Name='service level'")
+            .replace("'poor':", "'very poor':").replace("Name='food'", "Name='food#1'")
+            .replace("Name='tipper'", "Name='tipper 2'"))
+    fz = imp(text).text
+    assert "input servicelevel in [0, 10]" in fz and "verypoor = gaussian(0, 1.5)" in fz
+    assert "input food1 in [0, 10]" in fz and "system `tipper 2`:" in fz
+    out = interop.export_text(fz, "fis", "t.fz").text
+    assert "Name='tipper 2'" in out and "Name='servicelevel'" in out
+    X = np.array([[1.0, 2.0], [5.0, 5.0], [9.0, 8.0]])
+    a = fzc.load_text(imp(TIPPER_FIS).text).compile(backend="reference").batch(X)
+    b = fzc.load_text(imp(out).text).compile(backend="reference").batch(X)
+    np.testing.assert_array_equal(a, b)
+    verbose = text.replace(
+        "[Rules]\n1 1, 1 (1) : 2\n",
+        "[Rules]\nIf (service level is very poor) or (food#1 is rancid) then (tip is cheap) (1)\n")
+    with pytest.raises(FzError):  # a name with a space cannot be read in a verbose rule
+        imp(verbose)
+    ok = text.replace("[Rules]\n1 1, 1 (1) : 2\n",
+                      "[Rules]\nIf (food1 is rancid) then (tip is cheap) (1)\n")
+    assert "if food1 is rancid then tip is cheap" in imp(ok).text
+
+
+@pytest.mark.parametrize("rule, at, message", [
+    ("service==poor & food~=zz => tip=cheap (1)", "zz", "input 'food' has no term 'zz'"),
+    ("service==poor & food~=rancid => tip=zz (1)", "zz", "output 'tip' has no term 'zz'"),
+    ("service==xyz | food==rancid => tip=cheap (1)", "xyz", "no term 'xyz'"),
+    ("service==poor && food==rancid => tip=cheap (1)", "&", "found '&'"),
+])
+def test_a_symbolic_rule_error_is_at_its_column_in_the_file(rule, at, message):
+    """The symbolic form was rewritten to words (`~=` to ` is not `) and the
+    columns counted in the rewritten text: 'zz' at column 20 was shown at 42."""
+    text = TIPPER_FIS.replace("1 1, 1 (1) : 2", rule)
+    with pytest.raises(FzError) as e:
+        imp(text, "s.fis")
+    d = e.value.diagnostics[0]
+    line = text.splitlines()[d.line - 1]
+    assert line == rule and message in d.message
+    assert d.col == rule.rindex(at) + 1  # the last: the second & of &&

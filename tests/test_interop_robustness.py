@@ -107,10 +107,18 @@ def test_a_reserved_system_name_and_an_odd_block_name_are_at_their_place(tmp_pat
     src = tmp_path / "r.fz"
     src.write_text("system `if`: tsk 0\n  input x in [0, 10]\n    lo = ramp(10, 0)\n"
                    "  output y in [0, 10]\n  block `b c`\n    rule 1: if x is lo then y = 5\n")
+    r = run(export_cmd, str(src), "--to", "fcl")
+    assert r.exit_code == 1
+    assert f"{src}:1:8: error: the system name 'if' is a reserved word in FCL" in r.stderr
+    assert f"{src}:5:9: error: the block name 'b c' is not an identifier" in r.stderr
+    # FLL's and FIS's engine and block names are free text (no rule names them): a
+    # block name read from `RuleBlock: b c` exports again
+    r = run(export_cmd, str(src), "--to", "fll")
+    assert r.exit_code == 0 and "Engine: if\n" in r.stdout and "RuleBlock: b c\n" in r.stdout
+    src.write_text(src.read_text().replace("block `b c`", "block `b#c`"))
     r = run(export_cmd, str(src), "--to", "fll")
     assert r.exit_code == 1
-    assert f"{src}:1:8: error: the system name 'if' is a reserved word in FLL" in r.stderr
-    assert f"{src}:5:9: error: the block name 'b c' is not an identifier" in r.stderr
+    assert f"{src}:5:9: error: the block name 'b#c' cannot be written in FLL" in r.stderr
 
 
 # ---------------------------------------------------------------- 4: FIS weights, ImpMethod

@@ -11,6 +11,7 @@ variable is not an option.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
@@ -45,23 +46,27 @@ def check_identifiers(eng: m.Engine, fmt: str, reserved=frozenset(), upper=False
     ir.System the engine was built from, for the span of its name."""
     bad = []
 
-    def look(name: str, what: str, node=None):
+    def look(name: str, what: str, node=None, label: bool = False):
         key = name.upper() if upper else name
         span = _name_span(node, name) if node is not None else None
-        if as_identifier(name) != name:
+        if label and fmt != "FCL":  # FLL's and FIS's engine and block names are text
+            if name != name.strip() or re.search(r"[\n\r#']|//", name):
+                bad.append((f"the {what} name '{name}' cannot be written in {fmt} "
+                            f"(spaces at its ends, a line break, #, // or ')", span))
+        elif as_identifier(name) != name:
             bad.append((f"the {what} name '{name}' is not an identifier, which {fmt} needs",
                         span))
         elif key in reserved:
             bad.append((f"the {what} name '{name}' is a reserved word in {fmt}", span))
 
-    look(eng.name, "system", system)
+    look(eng.name, "system", system, label=True)
     for v in eng.inputs + eng.outputs:
         look(v.name, "variable", v.origin)
         for t in v.terms:
             look(t.name, f"term (of '{v.name}')", t.origin or v.origin)
     for b in eng.blocks:
         if b.name:
-            look(b.name, "block", b.origin)
+            look(b.name, "block", b.origin, label=True)
     return bad
 
 

@@ -29,6 +29,7 @@ from typing import Dict, List, Optional, Tuple
 from ..errors import FzError, SourceMap
 from ..numbers import format_number
 from . import model as m
+from .fll import as_identifier
 from .from_ir import (Dropped, _ops, _props, origin_span, unsupported_activation,
                       variable_limits)
 from .model import Pos
@@ -59,6 +60,9 @@ DEFUZZ = {"centroid": "Centroid", "bisector": "Bisector", "lom": "LargestOfMaxim
           "wtsum": "WeightedSum"}
 HEDGE_CODE = {(): 0.0, ("seldom",): 0.01, ("somewhat",): 0.05, ("very",): 0.2,
               ("extremely",): 0.3, ("very", "very"): 0.4, ("any",): 0.99}
+# the symbolic rule form's signs, as words
+SYMBOLS = {"~=": " is not ", "==": " is ", "=>": " then ", "&": " and ", "|": " or ",
+           "=": " is ", ",": " and "}
 IGNORED = ("Version", "NumInputs", "NumOutputs", "NumRules", "NumMFs",
            "DisableStructuralChecks")
 
@@ -79,7 +83,7 @@ class _Reader:
         section = None
         var: Optional[m.Variable] = None
         for n, raw in enumerate(text.split("\n"), start=1):
-            line = re.split(r"//|#", raw.rstrip("\r"), maxsplit=1)[0]
+            line = _uncommented(raw.rstrip("\r"))
             if not line.strip() or line.strip().startswith("%"):
                 continue
             col = len(line) - len(line.lstrip()) + 1
@@ -133,8 +137,8 @@ class _Reader:
 
     def var_key(self, v: m.Variable, key: str, value: str, kpos: Pos, vpos: Pos) -> None:
         v.where[key] = kpos
-        if key == "Name":
-            v.name = value.replace("'", "")
+        if key == "Name":  # fuzzylite's FisImporter makes names identifiers
+            v.name = as_identifier(value.replace("'", ""))
             v.pos = kpos
         elif key == "Range":
             parts = value.strip("[]").split()
@@ -170,7 +174,7 @@ class _Reader:
         if cls not in m.TERM_KINDS:
             raise self.fail(f"unknown membership function type '{kind}'", pos,
                             hint=f"one of {', '.join(MF)}")
-        t = m.Term(name, cls, pos=pos)
+        t = m.Term(as_identifier(name), cls, pos=pos)
         if cls == "Function":
             t.formula = params.strip()
             return t
@@ -239,9 +243,9 @@ class _Reader:
     def rule(self, text: str, pos: Pos) -> m.Rule:
         try:
             if re.match(r"(?i)if\b", text):
-                return self.text_rule(text, pos)
+                return _identifiers(self.text_rule(text, pos))
             if "=>" in text:
-                return self.symbolic_rule(text, pos)
+                return _identifiers(self.symbolic_rule(text, pos))
             return self.indexed_rule(text, pos)
         except RuleSyntaxError as e:
             raise self.fail(e.message, e.pos)
@@ -267,12 +271,31 @@ class _Reader:
         return r
 
     def symbolic_rule(self, text: str, pos: Pos) -> m.Rule:
+        """`a==x & b~=y => z=w, v=u` read as `if a is x and b is not y then z is w and
+        v is u`, every place in it mapped back to the file's column."""
         body, w, wpos = self._weight(text, pos)
-        cond, _, cons = body.partition("=>")
-        cond = re.sub(r"~=", " is not ", cond)
-        cond = re.sub(r"==", " is ", cond).replace("&", " and ").replace("|", " or ")
-        cons = re.sub(r"=", " is ", cons).replace(",", " and ")
-        r = parse_rule(f"if {cond} then {cons}", pos.line, pos.col)
+        parts, where = ["if "], [0, 0, 0]  # where[k]: the body offset of new character k
+        i, then = 0, False
+        for mt in re.finditer(r"~=|==|=>|&|\||=|,", body):
+            tok = mt.group()
+            if tok in ("=", ",") and not then:
+                continue  # left for the parser to refuse
+            then = then or tok == "=>"
+            word = SYMBOLS[tok]
+            parts += [body[i:mt.start()], word]
+            where += list(range(i, mt.start())) + [mt.start()] * len(word)
+            i = mt.end()
+        parts.append(body[i:])
+        where += list(range(i, len(body) + 1))
+        try:
+            r = parse_rule("".join(parts), pos.line, pos.col, locate=lambda off: Pos(
+                pos.line, pos.col + where[min(off, len(where) - 1)]))
+        except RuleSyntaxError as e:  # name the sign written, not the word it became
+            sign = next((k for k in SYMBOLS if body.startswith(k, e.pos.col - pos.col)), None)
+            if sign is not None:
+                e.message = e.message.replace(f"'{SYMBOLS[sign].strip()}'", f"'{sign}'")
+                e.pos = Pos(e.pos.line, e.pos.col, len(sign))
+            raise
         r.weight, r.weight_pos = w, wpos
         return r
 
@@ -318,6 +341,32 @@ class _Reader:
         hedges = (("not",) if x < 0 else ()) + hedges
         term = None if k == 0 else v.terms[k - 1].name
         return m.Prop(v.name, hedges, term, pos, pos)
+
+
+def _uncommented(line: str) -> str:
+    """The line up to a `//` or `#` outside quotes (`Name='a#1'` keeps its #)."""
+    quoted = False
+    for i, c in enumerate(line):
+        if c == "'":
+            quoted = not quoted
+        elif not quoted and (c == "#" or line.startswith("//", i)):
+            return line[:i]
+    return line
+
+
+def _identifiers(r: m.Rule) -> m.Rule:
+    """A verbose or symbolic rule's names as the variables' and terms' (identifiers)."""
+    def walk(n):
+        if isinstance(n, m.Prop):
+            n.var = as_identifier(n.var)
+            n.term = None if n.term is None else as_identifier(n.term)
+        for k in ("inner", "left", "right", "operand"):
+            if getattr(n, k, None) is not None:
+                walk(getattr(n, k))
+    walk(r.antecedent)
+    for c in r.consequents:
+        walk(c)
+    return r
 
 
 def read_fis(text: str, path: str = "<string>") -> m.Engine:
