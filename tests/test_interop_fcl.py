@@ -295,3 +295,64 @@ system c: mamdani
     a = fzc.load_text(fz).compile(backend="reference").batch(X)
     b = fzc.load_text(imp(out).text).compile(backend="reference").batch(X)
     np.testing.assert_allclose(b, a, rtol=1e-12, equal_nan=True)
+
+
+MINIMAL = """\
+FUNCTION_BLOCK minimal
+VAR_INPUT x : REAL; END_VAR
+VAR_OUTPUT y : REAL; END_VAR
+FUZZIFY x
+  RANGE := (0 .. 10);
+  TERM lo := (0, 1) (10, 0);
+  TERM hi := (0, 0) (10, 1);
+END_FUZZIFY
+DEFUZZIFY y
+  RANGE := (0 .. 1);
+  TERM a := (0, 1) (1, 0);
+  TERM b := (0, 0) (1, 1);
+  METHOD : COG;
+END_DEFUZZIFY
+RULEBLOCK one
+  RULE 1 : IF x IS lo THEN y IS a;
+END_RULEBLOCK
+RULEBLOCK two
+  RULE 2 : IF x IS hi THEN y IS b;
+END_RULEBLOCK
+END_FUNCTION_BLOCK
+"""
+
+
+def test_a_block_without_act_and_an_output_without_accu_take_jfuzzylogics_min_and_max():
+    """Both were errors ('implication: none', 'aggregation: none')."""
+    got = imp(MINIMAL, "m.fcl")
+    said = [w.message for w in got.warnings]
+    assert "RULEBLOCK one has no ACT: MIN, jFuzzyLogic's default" in said
+    assert "'y' has no ACCU: MAX, jFuzzyLogic's default" in said
+    full = MINIMAL.replace("RULEBLOCK one\n", "RULEBLOCK one\n  ACT : MIN;\n  ACCU : MAX;\n")
+    full = full.replace("RULEBLOCK two\n", "RULEBLOCK two\n  ACT : MIN;\n")
+    assert got.text == imp(full, "m.fcl").text
+
+
+def test_a_second_accu_for_one_output_is_warned_of_at_it():
+    """An output has one ACCU: the second block's was dropped silently."""
+    text = MINIMAL.replace("RULEBLOCK one\n", "RULEBLOCK one\n  ACT : MIN;\n  ACCU : MAX;\n")
+    text = text.replace("RULEBLOCK two\n", "RULEBLOCK two\n  ACT : MIN;\n  ACCU : SUM;\n")
+    got = imp(text, "m.fcl")
+    w = next(w for w in got.warnings if "ACCU SUM" in w.message)
+    assert w.message == ("'y' aggregates by RULEBLOCK one's ACCU MAX; the ACCU SUM of "
+                         "RULEBLOCK two is not used (an output has one ACCU)")
+    assert w.line == text.splitlines().index("  ACCU : SUM;") + 1
+    assert "aggregation: max" in got.text
+
+
+@pytest.mark.parametrize("end, before", [("END_RULEBLOCK\nEND_FUNCTION_BLOCK",
+                                          "END_FUNCTION_BLOCK"),
+                                         ("END_DEFUZZIFY\nRULEBLOCK one", "RULEBLOCK")])
+def test_a_section_without_its_end_is_an_error_at_what_follows(end, before):
+    """A missing END_RULEBLOCK said "expected ':' or ':=', found the end of the file"."""
+    text = MINIMAL.replace(end, end.split("\n")[1])
+    with pytest.raises(FzError) as e:
+        imp(text, "m.fcl")
+    d = e.value.diagnostics[0]
+    assert d.message == f"expected {end.split(chr(10))[0]} before '{before}'"
+    assert text.splitlines()[d.line - 1].startswith(before) and d.col == 1

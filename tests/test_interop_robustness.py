@@ -172,11 +172,37 @@ def test_a_mamdani_fis_without_impmethod_implies_with_min_as_matlab(tmp_path):
     r = run(import_cmd, str(src))
     assert r.exit_code == 0
     assert "  implication: min\n" in r.stdout
-    assert f"{src}:1:1: warning: no ImpMethod: the implication is 'min', MATLAB's default" \
+    assert f"{src}:1:1: warning: no ImpMethod: MATLAB's default for a mamfis, 'min'" \
         in r.stderr
     same = tmp_path / "same.fis"
     same.write_text(TIPPER_FIS)
     assert run(import_cmd, str(same)).stdout.replace("same", "t") == r.stdout.replace("same", "t")
+
+
+@pytest.mark.parametrize("kind", ["mamdani", "sugeno"])
+def test_a_fis_without_its_methods_takes_matlabs_defaults(tmp_path, kind):
+    """Only a missing ImpMethod took MATLAB's default; a missing AndMethod, OrMethod
+    or DefuzzMethod (which MATLAB defaults too) was an error at the rules."""
+    text = TIPPER_FIS if kind == "mamdani" else TIPPER_FIS.replace(
+        "Type='mamdani'", "Type='sugeno'").replace(
+        "ImpMethod='min'\nAggMethod='max'\nDefuzzMethod='centroid'\n", "").replace(
+        "'trimf',[0 5 10]", "'constant',[5]").replace(
+        "'trimf',[10 15 20]", "'constant',[15]").replace("'trimf',[20 25 30]", "'constant',[25]")
+    written = {"mamdani": {"AndMethod": "min", "OrMethod": "max", "ImpMethod": "min",
+                           "AggMethod": "max", "DefuzzMethod": "centroid"},
+               "sugeno": {"AndMethod": "prod", "OrMethod": "probor", "DefuzzMethod": "wtaver"}}
+    bare = text
+    for key in written[kind]:
+        bare = "\n".join(x for x in bare.split("\n") if not x.startswith(f"{key}="))
+    full = bare.replace("[Input1]", "".join(f"{k}='{v}'\n" for k, v in written[kind].items())
+                        + "\n[Input1]")
+    src, ref = tmp_path / "bare.fis", tmp_path / "full.fis"
+    src.write_text(bare)
+    ref.write_text(full)
+    r = run(import_cmd, str(src))
+    assert r.exit_code == 0, r.stderr
+    assert f"{src}:1:1: warning: no {', '.join(written[kind])}: MATLAB's defaults" in r.stderr
+    assert r.stdout.replace("bare", "x") == run(import_cmd, str(ref)).stdout.replace("full", "x")
 
 
 # ---------------------------------------------------------------- 5: activation's RULES

@@ -53,6 +53,7 @@ JFL = {"TRIAN": ("Triangle", (0, 1, 2)), "TRAPE": ("Trapezoid", (0, 1, 2, 3)),
        "GAUSS": ("Gaussian", (0, 1)), "GBELL": ("Bell", (2, 0, 1)),
        "SIGM": ("Sigmoid", (1, 0)), "DSIGM": ("SigmoidDifference", (1, 0, 2, 3)),
        "SINGLETON": ("Constant", (0,))}
+_ACCU = {v: k for k, v in SNORM.items() if k != "PROBOR"}
 DUAL = {"Minimum": "Maximum", "AlgebraicProduct": "AlgebraicSum",
         "BoundedDifference": "BoundedSum", "DrasticProduct": "DrasticSum",
         "EinsteinProduct": "EinsteinSum", "HamacherProduct": "HamacherSum",
@@ -210,9 +211,11 @@ class _Reader:
         return v
 
     def fuzzify(self, role: str = "input") -> None:
+        start = self.pos()
         v = self._var(role)
         end = "END_FUZZIFY" if role == "input" else "END_DEFUZZIFY"
         while self.word() != end:
+            self.unclosed(end[4:], start)
             key, kp = self.name(f"TERM, RANGE, ... or {end}")
             key = key.upper()
             v.where[key.lower()] = kp
@@ -269,6 +272,15 @@ class _Reader:
                                 f"FUZZIFY", kp)
             self.end()
         self.take()
+
+    def unclosed(self, section: str, start: Pos) -> None:
+        """At the end of the file, or at another section's keyword, the section
+        that began at `start` lacks its END_ keyword."""
+        w = self.word()
+        if self.peek() is None or w in SECTIONS or (w or "").startswith("END_"):
+            raise self.fail(f"expected END_{section} before {self.found()}",
+                            hint=f"the {section} that begins on line {start.line} is not "
+                                 f"closed")
 
     def defuzzify(self) -> None:
         self.fuzzify("output")
@@ -338,6 +350,7 @@ class _Reader:
                 "AND", "OR", "ACT", "ACCU", "RULE", "END_RULEBLOCK", "ENABLED"):
             b.name = self.take()
         while self.word() != "END_RULEBLOCK":
+            self.unclosed("RULEBLOCK", p)
             key, kp = self.name("AND, OR, ACT, ACCU, RULE or END_RULEBLOCK")
             key = key.upper()
             if key == "RULE":
@@ -390,19 +403,51 @@ class _Reader:
             if "disjunction" in b.where and "conjunction" not in b.where and b.disjunction \
                     and b.disjunction in DUAL.values():
                 b.conjunction = {v: k for k, v in DUAL.items()}[b.disjunction]
+        told: set = set()  # outputs warned of
+        source: Dict[int, m.RuleBlock] = {}  # output -> the block whose ACCU it took
         for b in self.eng.blocks:  # the standard's ACCU: for what the block concludes
             if b.aggregation is None:
                 continue
             for r in b.rules:
                 for c in r.consequents:
                     o = self.eng.variable(c.var)
-                    if o is not None and o.role == "output" and o.aggregation is None:
+                    if o is None or o.role != "output":
+                        continue
+                    if o.aggregation is None:
                         o.aggregation = b.aggregation
                         o.where["aggregation"] = b.at("aggregation")
+                        source[id(o)] = b
+                    elif o.aggregation != b.aggregation and id(o) not in told:
+                        told.add(id(o))
+                        first = source.get(id(o))
+                        said = (f"RULEBLOCK {first.name}'s" if first is not None
+                                else "its DEFUZZIFY's")
+                        self.warnings.append((
+                            f"'{o.name}' aggregates by {said} ACCU {_ACCU[o.aggregation]}; "
+                            f"the ACCU {_ACCU[b.aggregation]} of RULEBLOCK {b.name} is not "
+                            f"used (an output has one ACCU)", b.at("aggregation")))
+        self.mamdani_defaults()
         self.resolve_singletons()
         for v in self.eng.inputs + self.eng.outputs:
             if "range" not in v.where:
                 self.guess_range(v)
+
+    def mamdani_defaults(self) -> None:
+        """A block without ACT that concludes an output with an integral METHOD
+        implies with MIN, and such an output without ACCU aggregates with MAX:
+        jFuzzyLogic's defaults (the standard gives none; fuzzylite would have none)."""
+        integral = {o.name for o in self.eng.outputs if o.defuzzifier in m.INTEGRAL}
+        for b in self.eng.blocks:
+            if "implication" not in b.where and b.implication is None and any(
+                    c.var in integral for r in b.rules for c in r.consequents):
+                b.implication = "Minimum"
+                self.warnings.append((f"RULEBLOCK {b.name or '(unnamed)'} has no ACT: MIN, "
+                                      f"jFuzzyLogic's default", b.pos))
+        for o in self.eng.outputs:
+            if o.name in integral and o.aggregation is None and "aggregation" not in o.where:
+                o.aggregation = "Maximum"
+                self.warnings.append((f"'{o.name}' has no ACCU: MAX, jFuzzyLogic's default",
+                                      o.pos))
 
     def resolve_singletons(self) -> None:
         """A singleton (`TERM t := 5;`) is 1 at its point and 0 elsewhere (IEC 61131-7,

@@ -58,6 +58,12 @@ SNORM = {"max": "Maximum", "probor": "AlgebraicSum", "bounded_sum": "BoundedSum"
 DEFUZZ = {"centroid": "Centroid", "bisector": "Bisector", "lom": "LargestOfMaximum",
           "mom": "MeanOfMaximum", "som": "SmallestOfMaximum", "wtaver": "WeightedAverage",
           "wtsum": "WeightedSum"}
+# MATLAB's methods where a file leaves them out (mamfis, sugfis; a sugfis's
+# implication and aggregation play no part)
+MATLAB_DEFAULTS = {
+    "mamdani": {"AndMethod": "min", "OrMethod": "max", "ImpMethod": "min", "AggMethod": "max",
+                "DefuzzMethod": "centroid"},
+    "sugeno": {"AndMethod": "prod", "OrMethod": "probor", "DefuzzMethod": "wtaver"}}
 HEDGE_CODE = {(): 0.0, ("seldom",): 0.01, ("somewhat",): 0.05, ("very",): 0.2,
               ("extremely",): 0.3, ("very", "very"): 0.4, ("any",): 0.99}
 # the symbolic rule form's signs, as words
@@ -204,13 +210,20 @@ class _Reader:
 
     def finish(self) -> None:
         eng = self.eng
+        # a method not written is MATLAB's default (fuzzylite would have none)
+        defaults = MATLAB_DEFAULTS[self.kind]
+        missing = [k for k in defaults if k not in self.methods]
+        if missing:
+            eng.notes.append((f"no {', '.join(missing)}: MATLAB's default"
+                              f"{'s' if len(missing) > 1 else ''} for a "
+                              f"{'mamfis' if self.kind == 'mamdani' else 'sugfis'}, "
+                              + ", ".join(f"'{defaults[k]}'" for k in missing),
+                              self.system_pos))
+        for k in missing:
+            self.methods[k] = (defaults[k], self.system_pos)
         conj = self.method("AndMethod", TNORM)
         disj = self.method("OrMethod", SNORM)
         imp = self.method("ImpMethod", TNORM)
-        if self.kind == "mamdani" and "ImpMethod" not in self.methods:
-            imp = "Minimum"  # MATLAB's default (mamfis); fuzzylite would have none
-            eng.notes.append(("no ImpMethod: the implication is 'min', MATLAB's default",
-                              self.system_pos))
         agg = self.method("AggMethod", SNORM)
         defuzz = self.method("DefuzzMethod", DEFUZZ)
         if self.kind == "sugeno" and defuzz not in (None, "WeightedAverage", "WeightedSum"):
