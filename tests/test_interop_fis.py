@@ -370,3 +370,35 @@ def test_a_symbolic_rule_error_is_at_its_column_in_the_file(rule, at, message):
     line = text.splitlines()[d.line - 1]
     assert line == rule and message in d.message
     assert d.col == rule.rindex(at) + 1  # the last: the second & of &&
+
+
+def test_showrules_numbered_verbose_rules_read_as_verbose_ones():
+    numbered = TIPPER_FIS.replace("[Rules]\n1 1, 1 (1) : 2\n2 0, 2 (1) : 1\n3 2, 3 (1) : 2\n",
+                                  "[Rules]\n" + "".join(f"{k}. {r}\n" for k, r in enumerate(
+                                      VERBOSE.splitlines(), start=1)))
+    assert "1. If (service is poor)" in numbered
+    assert imp(numbered).text == imp(TIPPER_FIS).text
+
+
+def test_a_mamdani_fis_with_a_sugeno_defuzzifier_is_an_error_at_it():
+    """It became a TSK system of membership terms (fuzzylite's inverse reading),
+    which MATLAB refuses to build."""
+    text = TIPPER_FIS.replace("DefuzzMethod='centroid'", "DefuzzMethod='wtaver'")
+    with pytest.raises(FzError) as e:
+        imp(text, "bad.fis")
+    d = e.value.diagnostics[0]
+    assert d.line == text[:text.index("DefuzzMethod")].count("\n") + 1 and d.col == 14
+    assert "a mamdani FIS defuzzifies by 'centroid'" in d.message and "'wtaver'" in d.message
+
+
+def test_an_inverted_range_is_an_error_at_the_range():
+    text = TIPPER_FIS.replace("Range=[0 30]", "Range=[30 0]")
+    with pytest.raises(FzError) as e:
+        imp(text, "bad.fis")
+    d = e.value.diagnostics[0]
+    assert text.splitlines()[d.line - 1] == "Range=[30 0]" and d.col == 7
+    assert d.message == "'tip' has an empty or inverted range [30, 0]"
+
+
+def test_a_file_with_old_mac_line_ends_reads_as_lines():
+    assert imp(TIPPER_FIS.replace("\n", "\r")).text == imp(TIPPER_FIS).text

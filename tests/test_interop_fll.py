@@ -565,3 +565,36 @@ def test_a_chained_condition_from_a_block_with_an_activation_reads_the_degree():
     text = FLL.replace("activation: General", "activation: Highest 1") + \
         "  rule: if y is b then y is a\n"
     assert "rule: if y is b then y is a" in fz(text)  # test_interop_conditions.py
+
+
+def test_a_bad_term_parameter_is_an_error_at_the_parameter():
+    text = ("Engine: e\nInputVariable: x\n  range: 0 1\n"
+            "  term: a   Triangle  0 0.5 1 extra\n")
+    with pytest.raises(FzError) as e:
+        interop.import_text(text, "e.fll")
+    d = e.value.diagnostics[0]
+    assert d.message == "expected a number, found 'extra'"
+    assert (d.line, d.col, d.width) == (4, text.splitlines()[3].index("extra") + 1, 5)
+
+
+@pytest.mark.parametrize("formula, message", [
+    ("1 +", "the formula ends too early"), ("(v", "a ')' is missing in the formula"),
+    ("v v", "unexpected 'v' in the formula")])
+def test_a_formula_that_is_not_one_is_an_error_not_a_gap(formula, message):
+    """A broken formula was '.fz cannot express this yet', with a hint to that table."""
+    text = ("Engine: e\nInputVariable: v\n  range: 0 1\n  term: a Triangle 0 0.5 1\n"
+            f"OutputVariable: y\n  range: 0 1\n  term: f Function {formula}\n"
+            "  defuzzifier: WeightedAverage\nRuleBlock:\n  rule: if v is a then y is f\n")
+    with pytest.raises(FzError) as e:
+        interop.import_text(text, "e.fll")
+    d = e.value.diagnostics[0]
+    assert message in d.message and "is not a formula" in d.message
+    assert "cannot express" not in str(e.value)
+
+
+def test_a_prefix_minus_binds_looser_than_a_power_as_in_mathematics():
+    from fzc.interop.formula import parse_formula
+    from fzc.format import format_expr
+
+    assert format_expr(parse_formula("-a^2")) == format_expr(parse_formula(".-a^2"))
+    assert format_expr(parse_formula("-a^2")) != format_expr(parse_formula("~a^2"))

@@ -153,6 +153,7 @@ class _Reader:
                     or not value.endswith("]"):
                 raise self.fail(f"expected a range '[lo hi]', found '{value}'", vpos)
             v.lo, v.hi = nums
+            v.where["range"] = vpos
         elif re.fullmatch(r"MF\d+", key):
             v.terms.append(self.term(value, vpos))
         elif key in ("Enabled", "LockRange", "LockPrevious") and (
@@ -226,6 +227,12 @@ class _Reader:
         imp = self.method("ImpMethod", TNORM)
         agg = self.method("AggMethod", SNORM)
         defuzz = self.method("DefuzzMethod", DEFUZZ)
+        if self.kind == "mamdani" and defuzz in ("WeightedAverage", "WeightedSum"):
+            _, vpos = self.methods["DefuzzMethod"]
+            raise self.fail(f"a mamdani FIS defuzzifies by 'centroid', 'bisector', 'mom', "
+                            f"'som' or 'lom', not '{self.methods['DefuzzMethod'][0]}' (a "
+                            f"Sugeno method: Type='sugeno' with constant or linear outputs)",
+                            vpos)
         if self.kind == "sugeno" and defuzz not in (None, "WeightedAverage", "WeightedSum"):
             _, vpos = self.methods["DefuzzMethod"]
             raise self.fail(f"a sugeno FIS defuzzifies by 'wtaver' or 'wtsum', not "
@@ -254,6 +261,9 @@ class _Reader:
             eng.blocks.append(block)
 
     def rule(self, text: str, pos: Pos) -> m.Rule:
+        num = re.match(r"\d+\.\s*(?=[Ii][Ff]\b)", text)  # showrule's `1. If (...) ...`
+        if num:
+            text, pos = text[num.end():], Pos(pos.line, pos.col + num.end(), pos.width)
         try:
             if re.match(r"(?i)if\b", text):
                 return _identifiers(self.text_rule(text, pos))

@@ -11,6 +11,7 @@ own exporter rounds to 3 decimals; this one does not).
 
 from __future__ import annotations
 
+import re
 from typing import Dict, List, Optional
 
 from ..errors import FzError, SourceMap
@@ -182,7 +183,11 @@ class _Reader:
         if kind == "Function":
             t.formula = rest
             return t
-        values = [self.number(x, tpos) for x in rest.split()]
+        at = pos.col + len(value) - len(rest)  # the column of the first parameter
+        values = []
+        for mt in re.finditer(r"\S+", rest):
+            values.append(self.number(mt.group(), Pos(pos.line, at + mt.start(),
+                                                      len(mt.group()))))
         _, n = m.TERM_KINDS[kind]
         if kind == "Discrete":
             if len(values) % 2:

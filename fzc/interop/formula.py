@@ -32,7 +32,12 @@ _TOKEN = re.compile(r"\s*(?:(?P<num>(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)"
 
 
 class FormulaError(ValueError):
-    """A formula `.fz` cannot hold (the message says what)."""
+    """A formula that cannot be read (`unsupported`: one `.fz` cannot hold yet; else
+    not a formula); the message says what."""
+
+    def __init__(self, message: str, unsupported: bool = False):
+        super().__init__(message)
+        self.unsupported = unsupported
 
 
 def parse_formula(text: str) -> ir.Expr:
@@ -78,7 +83,8 @@ class _Parser:
 
     # fuzzylite's precedence, loosest first: or, and, + -, * / %, then ^ ** .- .+
     # (right-associative), then the prefix ~ and ! (tightest): `~x ^ 2` is (-x)^2,
-    # `.-x ^ 2` is -(x^2). Operators without a .fz one become its functions.
+    # `.-x ^ 2` is -(x^2). fuzzylite reads no prefix '-': here it is `.-`, so `-x ^ 2`
+    # is -(x^2), as in mathematics. Operators without a .fz one become its functions.
     def disjunction(self) -> ir.Expr:
         e = self.conjunction()
         while self._word("or"):
@@ -112,7 +118,7 @@ class _Parser:
         return e
 
     def power(self) -> ir.Expr:
-        if self.op(".-") is not None:
+        if self.op(".-", "-") is not None:  # a prefix '-' as in mathematics: -x^2 = -(x^2)
             return ir.Neg(self.power())
         if self.op(".+") is not None:
             return self.power()
@@ -122,7 +128,7 @@ class _Parser:
         return e
 
     def unary(self) -> ir.Expr:
-        if self.op("~", "-") is not None:  # fuzzylite reads no prefix '-'; .fz's negation
+        if self.op("~") is not None:
             return ir.Neg(self.unary())
         if self.op("!") is not None:
             return ir.Call("logical_not", (self.unary(),))
@@ -131,7 +137,7 @@ class _Parser:
         e = self.atom()
         t = self.peek()
         if t is not None and t[0] == "op" and t[1] in ("!", "<", ">", "=", "&", "|"):
-            raise FormulaError(f"the operator {t[1]!r}")
+            raise FormulaError(f"the operator {t[1]!r}", unsupported=True)
         return e
 
     def atom(self) -> ir.Expr:
@@ -151,7 +157,7 @@ class _Parser:
                 if func == "pi" and not args:  # fuzzylite's pi() is pi
                     return ir.Lit(ir.Num(3.141592653589793))
                 if func not in FUNCTIONS:
-                    raise FormulaError(f"the function '{v}'")
+                    raise FormulaError(f"the function '{v}'", unsupported=True)
                 return ir.Call(func, tuple(args))
             if v in ("and", "or"):
                 raise FormulaError(f"the operator '{v}' without a left operand")
@@ -197,4 +203,4 @@ def write_formula(e) -> str:
                 acc = f"{e.func}({acc}, {a})"
             return acc
         return f"{e.func}({', '.join(args)})"
-    raise FormulaError("a formula is arithmetic")
+    raise FormulaError("a formula is arithmetic", unsupported=True)

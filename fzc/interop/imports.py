@@ -183,6 +183,7 @@ def import_text(text: str, path: str = "<string>", fmt: Optional[str] = None) ->
 def _import_text(text: str, path: str, fmt: Optional[str]) -> Imported:
     from ..module import load_text
 
+    text = re.sub(r"\r(?!\n)", "\n", text)  # old Mac line ends: a line each
     eng = read_engine(text, path, fmt)
     smap = SourceMap(text, path)
     system, notes, warnings = engine_to_system(eng, smap)

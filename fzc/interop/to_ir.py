@@ -44,6 +44,7 @@ from .. import ir
 from .. import terms as terms_mod
 from ..errors import Diagnostic, FzError, SourceMap
 from ..format import format_name
+from ..numbers import format_number
 from . import model as m
 from .model import Pos
 
@@ -338,7 +339,8 @@ def _range(p: Problems, v: m.Variable) -> Optional[ir.Range]:
     pos = v.at("range")
     point = v.role == "output" and v.lo == v.hi and math.isfinite(v.lo)
     if math.isnan(v.lo) or math.isnan(v.hi) or not (v.lo < v.hi or point):
-        p.error(f"'{v.name}' has an empty or inverted range [{v.lo}, {v.hi}]", pos)
+        p.error(f"'{v.name}' has an empty or inverted range [{format_number(v.lo)}, "
+                f"{format_number(v.hi)}]", pos)
         return None
     return ir.Range(num(v.lo), num(v.hi))
 
@@ -356,7 +358,10 @@ def _function_term(p: Problems, t: m.Term, where: str, names) -> Optional[ir.Ter
     try:
         e = parse_formula(t.formula or "")
     except FormulaError as err:
-        p.missing(f"term '{t.name}': {err} in a Function formula", t.pos)
+        if err.unsupported:
+            p.missing(f"term '{t.name}': {err} in a Function formula", t.pos)
+        else:
+            p.error(f"term '{t.name}': {err} ({t.formula!r} is not a formula)", t.pos)
         return None
     inputs, earlier, owner = (tuple(names) + (None,))[:3]
     for n in names_in(e):
