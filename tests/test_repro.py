@@ -399,3 +399,19 @@ def test_pick_chain_prefers_fewest_collisions_then_arrivals_then_spread():
     # a chain without validation figures is never preferred to one with them
     del val[1], val[2]
     assert pick_chain(chains, validation=val)["seed"] == 3
+
+
+def test_cli_ctrl_c_in_a_phase_exits_130(tmp_path, monkeypatch):
+    """Ctrl-C inside a phase's iterations reaches the command as the tuner's own
+    Interrupted, not as KeyboardInterrupt: it is an interrupt all the same (exit 130),
+    never an internal error."""
+    from fzc.repro import pipeline
+    from fzc.tune.run import Interrupted
+
+    def interrupted(*a, **kw):
+        raise Interrupted(137, str(tmp_path / "avoid.checkpoint.json"))
+
+    monkeypatch.setattr(pipeline, "reproduce", interrupted)
+    r = CliRunner().invoke(repro, ["--quick", "--out", str(tmp_path / "o")])
+    assert r.exit_code == 130, r.output
+    assert r.output.startswith("fzc: interrupted") and "internal error" not in r.output

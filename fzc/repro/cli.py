@@ -14,10 +14,12 @@ are the same, so an interrupted reproduction goes on where it stopped (the
 tuner's code is not compared: `--retrain` after changing it).
 
 Exit codes: 0 done (whether or not the targets are met: the report says);
-1 bad input; 2 bad usage; 3 internal error.
+1 bad input; 2 bad usage; 3 internal error; 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
+
+import sys
 
 import click
 
@@ -75,7 +77,14 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
     layout = Layout.default(quick, out, source, worlds)
     budget = QUICK if quick else FULL
     say = (lambda s: None) if quiet else (lambda s: click.echo(s, err=True))
-    res = reproduce(layout, runs, budget, seed, workers=workers, log=say, retrain=retrain)
+    from ..tune.run import Interrupted
+
+    try:
+        res = reproduce(layout, runs, budget, seed, workers=workers, log=say, retrain=retrain)
+    except Interrupted as e:  # Ctrl-C in a phase's iterations: the tuner's own exception
+        click.echo(f"fzc: interrupted (a phase after iteration {e.iteration}); the same "
+                   "command goes on from the phases it finished", err=True)
+        sys.exit(130)
     if not quiet:
         for t in res["targets"]:
             click.echo(f"{'met    ' if t['met'] else 'NOT MET'}  {t['target']}: {t['detail']}")
