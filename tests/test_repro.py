@@ -415,3 +415,27 @@ def test_cli_ctrl_c_in_a_phase_exits_130(tmp_path, monkeypatch):
     r = CliRunner().invoke(repro, ["--quick", "--out", str(tmp_path / "o")])
     assert r.exit_code == 130, r.output
     assert r.output.startswith("fzc: interrupted") and "internal error" not in r.output
+
+
+def test_chain_record_is_written_atomically(tmp_path, monkeypatch):
+    """chain.json goes through write_atomic (temporary file, rename), as every file
+    fzc writes: a kill while writing it leaves the old record, never half of one."""
+    import fzc.cliutil
+    from fzc.repro import train
+    from fzc.repro.train import PhaseRecord, train_all
+
+    def fake_chain(alg, seed, *a, **kw):
+        return [PhaseRecord(alg, seed, p, 6, 1, ["f"], [0.0], 0.0, [0.0], 1, 6, 0.5, 0.1, 1,
+                            key=f"k-{p}") for p in ("avoid", "select", "coordinate")]
+
+    written = []
+    real = fzc.cliutil.write_atomic
+    monkeypatch.setattr(train, "train_chain", fake_chain)
+    monkeypatch.setattr(fzc.cliutil, "write_atomic",
+                        lambda p, d: (written.append(Path(p)), real(p, d)))
+    (tmp_path / "pso" / "seed-0").mkdir(parents=True)
+    res = train_all(1, TINY, RULES, tmp_path, WORLDS, algorithms=("pso",))
+    cj = tmp_path / "pso" / "seed-0" / "chain.json"
+    assert written == [cj]
+    assert json.loads(cj.read_text())["keys"] == ["k-avoid", "k-select", "k-coordinate"]
+    assert res["chains"][0]["reused"] == 0

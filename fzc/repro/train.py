@@ -282,6 +282,8 @@ def train_all(runs: int, budget: Budget, source_dir, root, worlds, base_seed: in
     """Every chain (algorithms x runs seeds base_seed .. base_seed + runs - 1), in the
     order run 1 of every algorithm, then run 2, ... (so a reproduction cut short still
     compares the algorithms on equal footing). Returns {"chains": [...], "seconds"}."""
+    from ..cliutil import write_atomic
+
     t0 = time.perf_counter()
     code_hash()  # the sources as training starts
     chains = []
@@ -295,7 +297,7 @@ def train_all(runs: int, budget: Budget, source_dir, root, worlds, base_seed: in
             keys = [r.key for r in recs]
             cj = chain_dir(root, alg, seed) / "chain.json"
             if not any(getattr(r, "reused", False) for r in recs):
-                cj.write_text(json.dumps({"wall": wall, "keys": keys}) + "\n")
+                write_atomic(cj, json.dumps({"wall": wall, "keys": keys}) + "\n")
             else:  # the wall time of the invocation that ran the phases, if it ran them all
                 wall = sum(r.seconds for r in recs)  # else the phases' own times
                 try:
