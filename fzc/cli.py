@@ -209,39 +209,48 @@ def eval_(file, system_name, input_path):
     k = m.compile(sysobj.name)
     src = "<stdin>" if input_path == "-" else input_path
     text = _read_text(input_path)
-    rows = list(csv.reader(io.StringIO(text)))
-    if not rows:
-        raise FzError(Diagnostic("no CSV header: expected a line of input names", src, 1))
-    header = [h.strip() for h in rows[0]]
-    twice = sorted({h for h in header if h and header.count(h) > 1})
-    if twice:
-        raise FzError(Diagnostic(f"the CSV header names column(s) {', '.join(twice)} more than "
-                                 "once", src, 1))
-    missing = [n for n in k.inputs if n not in header]
-    if missing:
-        raise FzError(Diagnostic(f"the CSV header lacks input(s) {', '.join(missing)} "
-                                 f"(system {sysobj.name} reads {', '.join(k.inputs)})", src, 1))
-    cols = [header.index(n) for n in k.inputs]
-    X = []
-    for ln, row in enumerate(rows[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        if len(row) != len(header):
-            raise FzError(Diagnostic(f"row has {_count(len(row), 'field')}, header has {len(header)}",
-                                     src, ln))
-        vals = []
-        for c in cols:
-            cell = row[c].strip()
-            try:
-                # float() reads '1_0' as 10 and any script's digits ('١' as 1): a CSV
-                # number is ASCII without underscores
-                if "_" in cell or not cell.isascii():
-                    raise ValueError(cell)
-                vals.append(float(cell))
-            except ValueError:
-                raise FzError(Diagnostic(f"'{cell}' in column {header[c]} is not a number",
-                                         src, ln))
-        X.append(vals)
+    # line numbers from the reader (line_num: the lines read so far), not the record
+    # count: a quoted field may span lines
+    reader = csv.reader(io.StringIO(text))
+    try:
+        header = next(reader, None)
+        if header is None:
+            raise FzError(Diagnostic("no CSV header: expected a line of input names", src, 1))
+        header = [h.strip() for h in header]
+        twice = sorted({h for h in header if h and header.count(h) > 1})
+        if twice:
+            raise FzError(Diagnostic(f"the CSV header names column(s) {', '.join(twice)} more "
+                                     "than once", src, 1))
+        missing = [n for n in k.inputs if n not in header]
+        if missing:
+            raise FzError(Diagnostic(f"the CSV header lacks input(s) {', '.join(missing)} "
+                                     f"(system {sysobj.name} reads {', '.join(k.inputs)})",
+                                     src, 1))
+        cols = [header.index(n) for n in k.inputs]
+        X = []
+        ln = reader.line_num + 1  # the line the next record starts on
+        for row in reader:
+            start, ln = ln, reader.line_num + 1
+            if not row or all(not c.strip() for c in row):
+                continue
+            if len(row) != len(header):
+                raise FzError(Diagnostic(f"row has {_count(len(row), 'field')}, header has "
+                                         f"{len(header)}", src, start))
+            vals = []
+            for c in cols:
+                cell = row[c].strip()
+                try:
+                    # float() reads '1_0' as 10 and any script's digits ('١' as 1): a CSV
+                    # number is ASCII without underscores
+                    if "_" in cell or not cell.isascii():
+                        raise ValueError(cell)
+                    vals.append(float(cell))
+                except ValueError:
+                    raise FzError(Diagnostic(f"'{cell}' in column {header[c]} is not a number",
+                                             src, start))
+            X.append(vals)
+    except csv.Error as e:
+        raise FzError(Diagnostic(f"bad CSV: {e}", src, reader.line_num or 1))
     Y = k.batch(np.array(X, dtype=float).reshape(len(X), len(k.inputs)))
     classes = {o.name: o.classes for o in sysobj.outputs}
     out = io.StringIO()

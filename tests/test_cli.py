@@ -161,6 +161,18 @@ def test_eval_errors_name_the_csv_line(good):
     assert r.exit_code == 1 and "<stdin>:3: error:" in r.output
 
 
+
+def test_eval_lines_count_lines_not_records(good):
+    """A quoted field may span lines: an error names the line its record starts on,
+    as the csv reader counts them, not the record's index."""
+    r = run("eval", str(good), input='a,note\n1,"two\nlines"\nx,c\n')
+    assert r.exit_code == 1 and "<stdin>:4: error: 'x' in column a is not a number" in r.output
+    r = run("eval", str(good), input='a,note\n1,"two\nlines"\n1\n')
+    assert r.exit_code == 1 and "<stdin>:4: error: row has 1 field, header has 2" in r.output
+    r = run("eval", str(good), input='a,note\n"x\n",1\n')  # a record of lines 2-3
+    assert r.exit_code == 1 and "<stdin>:2: error:" in r.output
+
+
 def test_eval_prints_class_labels():
     cols = ["theta_tgt"] + [f"L{i}" for i in range(1, 8)] + ["d_tgt"]
     csv = ",".join(cols) + "\n" + ",".join(["0"] + ["10"] * 7 + ["300"]) + "\n" \
