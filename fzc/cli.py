@@ -199,12 +199,14 @@ def _fmt_out(value: float, classes) -> str:
               help="CSV with a header of input names (default: stdin).")
 @guarded(1)
 def eval_(file, system_name, input_path):
-    """Evaluate a system on CSV rows: input names in the header, outputs as CSV."""
+    """Evaluate a system on CSV rows: input names in the header, outputs as CSV.
+    `-` as FILE reads the rule file from standard input (the CSV then needs --input)."""
     import numpy as np
 
-    from .module import load
-
-    m = load(file)
+    if file == "-" and input_path == "-":
+        raise FzError("fzc eval: the rule file and the CSV cannot both be standard input "
+                      "('-'): give the CSV with --input FILE")
+    m = _load(file)
     sysobj = m.system(system_name)
     k = m.compile(sysobj.name)
     src = "<stdin>" if input_path == "-" else input_path

@@ -173,6 +173,17 @@ def test_eval_lines_count_lines_not_records(good):
     assert r.exit_code == 1 and "<stdin>:2: error:" in r.output
 
 
+def test_eval_reads_the_rule_file_from_stdin(good, tmp_path):
+    data = tmp_path / "in.csv"
+    data.write_text("a\n0\n10\n")
+    r = run("eval", "-", "-i", str(data), input=GOOD)
+    assert r.exit_code == 0, r.output
+    assert r.output == run("eval", str(good), input="a\n0\n10\n").output
+    r = run("eval", "-", input=GOOD)  # the CSV would be stdin too
+    assert r.exit_code == 1
+    assert "the rule file and the CSV cannot both be standard input" in r.output
+
+
 def test_eval_prints_class_labels():
     cols = ["theta_tgt"] + [f"L{i}" for i in range(1, 8)] + ["d_tgt"]
     csv = ",".join(cols) + "\n" + ",".join(["0"] + ["10"] * 7 + ["300"]) + "\n" \
