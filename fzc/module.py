@@ -45,8 +45,11 @@ class Module:
                                    hint="fzc: --system NAME; Python: .system(NAME)")
         s = self.file.system(name)
         if s is None:
-            raise FzError(Diagnostic(f"{self.path} has no system '{name}'", self.path,
-                                     hint=did_you_mean(name, [x.name for x in self.systems])))
+            names = [x.name for x in self.systems]
+            have = (f"its systems: {', '.join(names)}" if len(names) > 1 else
+                    f"its system: {names[0]}" if names else "it defines none")
+            raise FzError(Diagnostic(f"this file has no system '{name}' ({have})", self.path,
+                                     hint=did_you_mean(name, names)))
         return s
 
     # ------------------------------------------------------------ parameters
@@ -117,6 +120,8 @@ def load(path) -> Module:
     p = Path(path)
     try:
         data = p.read_bytes()
+    except IsADirectoryError:  # as cliutil.read_text says it
+        raise FzError(Diagnostic("is a directory, not a file", str(path)))
     except OSError as e:
         raise FzError(Diagnostic(f"cannot read: {e.strerror or e}", str(path)))
     return Module(decode(data, str(path)), str(path))

@@ -184,6 +184,18 @@ def test_eval_reads_the_rule_file_from_stdin(good, tmp_path):
     assert "the rule file and the CSV cannot both be standard input" in r.output
 
 
+def test_eval_names_the_systems_a_file_has(tmp_path, good):
+    two = tmp_path / "two.fz"
+    two.write_text(GOOD + GOOD.replace("system s:", "system t:"))
+    r = run("eval", str(two), "-s", "c", input="a\n1\n")
+    assert r.exit_code == 1
+    assert r.output.splitlines()[0] == (f"{two}: error: this file has no system 'c' (its "
+                                        "systems: s, t)")
+    r = run("eval", str(tmp_path), input="a\n1\n")  # a folder as FILE: said with its path
+    assert r.exit_code == 1 and f"{tmp_path}: error: is a directory, not a file" in r.output
+    r = run("eval", str(good), "-i", str(tmp_path))
+    assert r.exit_code == 1 and f"{tmp_path}: error: is a directory, not a file" in r.output
+
 def test_eval_prints_class_labels():
     cols = ["theta_tgt"] + [f"L{i}" for i in range(1, 8)] + ["d_tgt"]
     csv = ",".join(cols) + "\n" + ",".join(["0"] + ["10"] * 7 + ["300"]) + "\n" \
