@@ -13,7 +13,7 @@ import click
 
 from . import __version__
 from .cliutil import echo_diags as _echo_diags
-from .cliutil import expand_paths, guarded, refuse_overwrite, write_atomic
+from .cliutil import expand_paths, guarded, refuse_empty, refuse_overwrite, write_atomic
 from .cliutil import read_text as _read_text
 from .errors import Diagnostic, FzError
 
@@ -203,6 +203,7 @@ def eval_(file, system_name, input_path):
     `-` as FILE reads the rule file from standard input (the CSV then needs --input)."""
     import numpy as np
 
+    refuse_empty(input_path, "--input")
     if file == "-" and input_path == "-":
         raise FzError("fzc eval: the rule file and the CSV cannot both be standard input "
                       "('-'): give the CSV with --input FILE")
@@ -316,6 +317,7 @@ def compile_(files, system_name, output, emit_source, dtype):
     """
     from .summary import summarize
 
+    refuse_empty(output, "-o")
     if system_name and len(files) > 1:
         raise FzError("--system needs a single FILE")
     if output or emit_source:

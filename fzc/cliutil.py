@@ -209,6 +209,13 @@ def same_file(a, b) -> bool:
         return False
 
 
+def refuse_empty(path, option: str) -> None:
+    """An FzError when a path option was given as '' (`-o ''`): it names no file, and
+    taking it for "not given" would write elsewhere, or nothing, without a word."""
+    if path is not None and str(path) == "":
+        raise FzError(f"{option} '': an empty path names no file or folder")
+
+
 def refuse_overwrite(output, inputs, option: str = "-o") -> None:
     """An FzError when writing `output` would overwrite one of `inputs` (say, `fzc
     compile -o a.fz a.fz`, which would replace the rule file by its kernel)."""

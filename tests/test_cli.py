@@ -196,6 +196,22 @@ def test_eval_names_the_systems_a_file_has(tmp_path, good):
     r = run("eval", str(good), "-i", str(tmp_path))
     assert r.exit_code == 1 and f"{tmp_path}: error: is a directory, not a file" in r.output
 
+
+def test_an_empty_path_option_is_an_error_not_absent(good, tmp_path, monkeypatch):
+    """`-o ''` names no file: it is refused (exit 1) rather than taken for "not given"
+    (compile then printed its summary and wrote nothing); as `fzc sim --json ''`."""
+    monkeypatch.chdir(tmp_path)
+    r = run("compile", str(good), "-o", "")
+    assert r.exit_code == 1 and "error: -o '': an empty path names no file" in r.output
+    r = run("eval", str(good), "-i", "", input="a\n1\n")
+    assert r.exit_code == 1 and "error: --input '': an empty path names no file" in r.output
+    from fzc.interop.cli import export_cmd, import_cmd
+
+    for cmd, args in ((export_cmd, ["--to", "fll"]), (import_cmd, [])):
+        r = CliRunner().invoke(cmd, [str(good), *args, "-o", ""])
+        assert r.exit_code == 1 and "error: -o '': an empty path names no file" in r.output
+    assert sorted(os.listdir(tmp_path)) == ["good.fz"]
+
 def test_eval_prints_class_labels():
     cols = ["theta_tgt"] + [f"L{i}" for i in range(1, 8)] + ["d_tgt"]
     csv = ",".join(cols) + "\n" + ",".join(["0"] + ["10"] * 7 + ["300"]) + "\n" \

@@ -18,7 +18,7 @@ from pathlib import Path
 import click
 
 from ..cliutil import echo_diags as _echo_diags
-from ..cliutil import guarded, refuse_overwrite, write_atomic
+from ..cliutil import guarded, refuse_empty, refuse_overwrite, write_atomic
 from ..errors import Diagnostic, FzError
 from ..parse import decode
 from .exports import export_text
@@ -53,6 +53,7 @@ def _emit(text: str, output) -> None:
 @guarded()
 def import_cmd(file, output, fmt):
     """Read a FuzzyLite (.fll), MATLAB (.fis) or IEC 61131-7 (.fcl) controller as .fz."""
+    refuse_empty(output, "-o")
     refuse_overwrite(output, [file])
     got = import_text(_read_text(file), file, fmt)
     _echo_diags(got.warnings)
@@ -71,6 +72,7 @@ def import_cmd(file, output, fmt):
 @guarded()
 def export_cmd(file, fmt, output, system_name, lossy):
     """Write a .fz system as FuzzyLite FLL, MATLAB FIS or IEC 61131-7 FCL."""
+    refuse_empty(output, "-o")
     refuse_overwrite(output, [file])
     got = export_text(_read_text(file), fmt, file, system=system_name, lossy=lossy)
     _echo_diags(got.warnings)
