@@ -304,7 +304,7 @@ def test_(files, verbose):
 @click.option("-s", "--system", "system_name", help="Only this system (of a single FILE).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False),
               help="Write a standalone kernel module (needs only numpy and numba) with the "
-                   "current parameter values as defaults.")
+                   "current parameter values as defaults (-: to standard output).")
 @click.option("--emit-source", is_flag=True, help="Print the generated kernel source.")
 @click.option("--dtype", type=click.Choice(["float64", "float32"]), default="float64",
               show_default=True, help="Float type of the kernels.")
@@ -320,7 +320,10 @@ def compile_(files, system_name, output, emit_source, dtype):
     refuse_empty(output, "-o")
     if system_name and len(files) > 1:
         raise FzError("--system needs a single FILE")
-    if output or emit_source:
+    if output == "-" and emit_source:
+        raise FzError("-o - and --emit-source both write to standard output: give one, or "
+                      "-o FILE")
+    if output is not None or emit_source:
         from .compile import kernel_source
         from .compile.export import export_source
 
@@ -333,13 +336,15 @@ def compile_(files, system_name, output, emit_source, dtype):
         s = m.system(system_name)
         if emit_source:
             click.echo(kernel_source(s, dtype, file_lines=True), nl=False)
-        if output:
+        if output == "-":  # a text like any other: `-` is standard output
+            click.echo(export_source(m, s, dtype), nl=False)
+        elif output:
             try:
                 write_atomic(Path(output), export_source(m, s, dtype))
             except OSError as e:
                 raise FzError(Diagnostic(f"cannot write: {e.strerror or e}", output))
-        click.echo(f"{paths[0]}: {summarize(m, s)}" + (f" -> {output}" if output else ""),
-                   err=True)
+        click.echo(f"{paths[0]}: {summarize(m, s)}"
+                   + (f" -> {output}" if output and output != "-" else ""), err=True)
         return
     _one_stdin("compile", files)
     bad = 0

@@ -30,6 +30,7 @@ def check_format(path, option: str = "--plot") -> None:
     `path`'s suffix (none: PNG)."""
     from matplotlib.backend_bases import FigureCanvasBase
 
+    _refuse_stdout(path, option)
     fmt = Path(str(path)).suffix.lstrip(".").lower() or "png"
     kinds = FigureCanvasBase.get_supported_filetypes()
     if fmt not in kinds:
@@ -37,7 +38,19 @@ def check_format(path, option: str = "--plot") -> None:
                                  hint="formats: " + ", ".join(sorted(kinds))))
 
 
+def _refuse_stdout(path, option: Optional[str] = None) -> None:
+    """A figure is binary (PNG by default): `-` does not send it to standard output,
+    where a terminal would show its bytes, and it is never a file named `-`."""
+    if str(path) == "-":
+        raise FzError(f"{option + ' ' if option else ''}-: a figure is not written to "
+                      "standard output; name a file (out.png, out.svg, ...), or "
+                      "/dev/stdout to pipe it")
+    if str(path) == "":
+        raise FzError(f"{option + ' ' if option else ''}'': an empty path names no file")
+
+
 def _save(fig, path) -> None:
+    _refuse_stdout(path)
     try:
         import io
 
@@ -171,10 +184,11 @@ def membership_figure(module):
     return fig
 
 
-def plot_memberships(module, path) -> int:
+def plot_memberships(module, path, option: str = "-o") -> int:
     """Draw every input's terms (one panel per input or shared domain) into path,
     heights scaled (`0.8*gauss(...)` peaks at 0.8) and formula terms of x alone
-    included; returns the number of panels."""
+    included; returns the number of panels. `option` names path in errors."""
+    check_format(path, option)
     fig = membership_figure(module)
     _save(fig, path)
     return len(fig.axes)

@@ -212,6 +212,19 @@ def test_an_empty_path_option_is_an_error_not_absent(good, tmp_path, monkeypatch
         assert r.exit_code == 1 and "error: -o '': an empty path names no file" in r.output
     assert sorted(os.listdir(tmp_path)) == ["good.fz"]
 
+
+def test_compile_dash_output_is_standard_output(good, tmp_path, monkeypatch):
+    """`-o -` prints the kernel module (a text, as --json - prints JSON); it never makes a
+    file named '-'. With --emit-source both would go to standard output: refused."""
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "k.py"
+    assert run("compile", str(good), "-o", str(out)).exit_code == 0
+    r = run("compile", str(good), "-o", "-")
+    assert r.exit_code == 0, r.output
+    assert r.stdout == out.read_text() and not (tmp_path / "-").exists()
+    r = run("compile", str(good), "-o", "-", "--emit-source")
+    assert r.exit_code == 1 and "both write to standard output" in r.output
+
 def test_eval_prints_class_labels():
     cols = ["theta_tgt"] + [f"L{i}" for i in range(1, 8)] + ["d_tgt"]
     csv = ",".join(cols) + "\n" + ",".join(["0"] + ["10"] * 7 + ["300"]) + "\n" \

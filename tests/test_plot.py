@@ -80,6 +80,26 @@ def test_fzc_plot_writes_the_figure_without_traceback(tmp_path):
     assert plot_memberships(fzc.load(src), tmp_path / "q.png") == 2
 
 
+def test_a_figure_is_not_written_to_a_file_named_dash(tmp_path, monkeypatch):
+    """`-` is standard output elsewhere (--json -, compile -o -); a figure is binary, so
+    `fzc plot -o -` and `fzc sim --plot -` refuse it (exit 1) and make no file '-'."""
+    from fzc.sim.cli import sim
+
+    from conftest import RULES
+
+    monkeypatch.chdir(tmp_path)
+    src = tmp_path / "p.fz"
+    src.write_text(TEXT)
+    r = CliRunner().invoke(plot, [str(src), "-o", "-"])
+    assert r.exit_code == 1 and "error: -o -: a figure is not written to standard output" \
+        in r.output
+    world = RULES.parent / "worlds" / "phase1.toml"
+    r = CliRunner().invoke(sim, [str(world), "--rules", str(RULES), "--plot", "-"])
+    assert r.exit_code == 1 and "error: --plot -: a figure is not written" in r.output
+    assert "robot" not in r.output  # refused before the episode
+    assert not (tmp_path / "-").exists() and "Traceback" not in r.output
+
+
 @pytest.mark.parametrize("suffix", ["png", "svg", "pdf"])
 def test_the_same_figure_is_the_same_bytes(tmp_path, suffix):
     """No creation date, no random ids: a plot diffs clean in review, in any format."""
