@@ -359,6 +359,44 @@ def test_cli_checks_every_world_and_rule_file_before_training(tmp_path):
     assert not out.exists()
 
 
+
+def _copies(tmp_path, src, name, pattern):
+    d = tmp_path / name
+    d.mkdir()
+    for p in Path(src).glob(pattern):
+        (d / p.name).write_text(p.read_text(encoding="utf-8"), encoding="utf-8")
+    return d
+
+
+def _drop_starts(path, keep):
+    """The world with only its first `keep` starts."""
+    lines = path.read_text(encoding="utf-8").split("\n")
+    i = lines.index("starts = [")
+    j = lines.index("]", i)
+    path.write_text("\n".join(lines[:i + 1 + keep] + lines[j:]), encoding="utf-8")
+    return i + 1  # the line of `starts = [`
+
+
+def test_cli_refuses_maps_with_fewer_starts_than_its_teams(tmp_path):
+    """A test map with fewer starts than the largest team would run a smaller team
+    under the larger one's name ("30 robots | 12/12"): refused before training, at the
+    map's starts, with the number the evaluation needs (from its plan, not a copy)."""
+    from fzc.repro.evaluate import Plan, robots_needed
+
+    need = robots_needed()
+    assert need["test_a.toml"][0] == need["test_b.toml"][0] == max(Plan().teams) == 30
+    assert need["corners.toml"][0] == Plan().fig8_robots == 20
+    out = tmp_path / "out"
+    for world, keep, n in (("test_b.toml", 12, 30), ("corners.toml", 19, 20)):
+        worlds = _copies(tmp_path, WORLDS, f"worlds-{world}", "*.toml")
+        line = _drop_starts(worlds / world, keep)
+        r = CliRunner().invoke(repro, ["--quick", "--worlds", str(worlds), "--out", str(out)])
+        assert r.exit_code == 1, r.output
+        assert (f"{worlds / world}:{line}: error: [scenario] starts: {keep} starts, but fzc "
+                f"repro needs {n} here") in r.output
+        assert not out.exists()
+
+
 def test_validation_maps_choose_the_installed_chain(tiny_run):
     layout, res = tiny_run
     val = res["validation"]

@@ -95,15 +95,30 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
 
 def _check_inputs(source, worlds, files, needed) -> None:
     """Every world and hand-set rule file read and checked before the first of the
-    training's 20 minutes, so that a typo in test_a.toml is not found after them."""
+    training's 20 minutes, so that a typo in test_a.toml is not found after them: each
+    world loads and has the starts of the largest team the evaluation runs on it
+    (`robots_needed`), and each rule file has its controller."""
     from pathlib import Path
 
+    from ..errors import Diagnostic
     from ..module import load
     from ..sim.scenario import role_system
+    from ..sim.toml_lines import TomlLines
     from ..sim.world import load_world
+    from .evaluate import robots_needed
 
+    need = robots_needed()
     for w in dict.fromkeys(needed):
-        load_world(str(Path(worlds) / w))
+        world = load_world(str(Path(worlds) / w))
+        n, why = need.get(w, (0, ""))
+        if world.n_robots < n:
+            lines = TomlLines(world.text)
+            line = lines.key("scenario", 0, "starts")
+            raise FzError(Diagnostic(
+                f"[scenario] starts: {world.n_robots} start{'s' * (world.n_robots != 1)}, "
+                f"but fzc repro needs {n} here ({why})", world.path, line,
+                source_line=lines.line_text(line) if line else None,
+                hint=f"give the map at least {n} starts (a team takes the first N)"))
     for role, f in files.items():
         role_system(load(str(Path(source) / f)), {"coordinate": "flc2"}.get(role, role))
 

@@ -202,8 +202,8 @@ def _world(path_or_text, name: Optional[str] = None, noise: float = 0.0,
         w = load_world(path_or_text)
     else:
         w = parse_world(path_or_text, name)
-    if robots is not None:
-        w = w.with_robots(min(robots, w.n_robots))
+    if robots is not None:  # never fewer than asked for (`robots_needed`: checked up front)
+        w = w.with_robots(robots)
     if noise:
         w = replace(w, lidar=replace(w.lidar, noise_std=float(noise)))
     if not see_robots:
@@ -249,6 +249,29 @@ class Case:
                 **{k: getattr(o, k) for k in SHOWN_OPTIONS}, **self.stats}
 
 
+TEST_MAPS = ("test_a", "test_b")  # Figs 9-10: plan.teams on each
+
+
+def robots_needed(plan: Plan = Plan()) -> Dict[str, Tuple[int, str]]:
+    """The largest team `evaluate` and `ablation` take from each map of the worlds
+    folder: {file name: (starts it needs, what for)}. A map with fewer starts would run
+    a smaller team under the larger team's name, so fzc repro refuses it up front."""
+    need: Dict[str, Tuple[int, str]] = {}
+
+    def want(name, n, why):
+        if n and n > need.get(f"{name}.toml", (0, ""))[0]:
+            need[f"{name}.toml"] = (int(n), why)
+
+    want("corners", plan.fig8_robots, f"Fig 8 runs {plan.fig8_robots} robots")
+    if plan.ablation:
+        for wname, n in ABLATION_WORLDS:
+            want(wname, n, f"the ablation runs {n} robots")
+    teams = "/".join(str(n) for n in plan.teams)
+    for m in TEST_MAPS:
+        want(m, max(plan.teams, default=0), f"Figs 9-10 run teams of {teams} robots")
+    return need
+
+
 def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] = None,
              plan: Plan = Plan(), log: Callable[[str], None] = lambda s: None) -> Dict:
     """Every case of the plan; returns {"cases": [Case], "seconds", "unseen": [paths]}."""
@@ -281,7 +304,7 @@ def evaluate(trained_dir, baseline_dir, worlds_dir, out_worlds: Optional[Path] =
             add("fig8", "corners", w, f"{sw}, FLC2 {'on' if coord else 'off'}", ctl,
                 Options(switch=sw, coordination=coord), "trained")
     # Figs 9-10, noise, baseline
-    tests = [("test_a", worlds_dir / "test_a.toml"), ("test_b", worlds_dir / "test_b.toml")]
+    tests = [(m, worlds_dir / f"{m}.toml") for m in TEST_MAPS]
     for wname, p in tests:
         for n in plan.teams:
             add("teams", wname, _world(p, robots=n, max_steps=ms), f"{n} robots", ctl,
