@@ -397,6 +397,30 @@ def test_cli_refuses_maps_with_fewer_starts_than_its_teams(tmp_path):
         assert not out.exists()
 
 
+def test_cli_finds_what_would_stop_a_later_phase_before_training(tmp_path):
+    """Phase 3's problem is built before phase 1 trains (the same build the phase does):
+    a flc2.fz with no tune section, or a phase3.toml with one start, is an error at once
+    and nothing is written, not after phases 1 and 2."""
+    out = tmp_path / "out"
+    rules = _copies(tmp_path, RULES, "rules", "*.fz")
+    text = (rules / "flc2.fz").read_text(encoding="utf-8")
+    head, tail = text.split("\n  tune\n")
+    body = [ln for ln in tail.split("\n") if not ln.startswith("    ")]
+    (rules / "flc2.fz").write_text(head + "\n" + "\n".join(body), encoding="utf-8")
+    r = CliRunner().invoke(repro, ["--quick", "--rules", str(rules), "--out", str(out)])
+    assert r.exit_code == 1, r.output
+    assert f"{rules / 'flc2.fz'}:" in r.output
+    assert "system flc2 has no tunable parameters (it has no `tune` section)" in r.output
+    assert not out.exists()
+    worlds = _copies(tmp_path, WORLDS, "worlds", "*.toml")
+    line = _drop_starts(worlds / "phase3.toml", 1)
+    r = CliRunner().invoke(repro, ["--quick", "--worlds", str(worlds), "--out", str(out)])
+    assert r.exit_code == 1, r.output
+    assert (f"{worlds / 'phase3.toml'}:{line}:1: error: phase coordinate needs a team: this "
+            "world has 1 start") in r.output
+    assert not out.exists()
+
+
 def test_validation_maps_choose_the_installed_chain(tiny_run):
     layout, res = tiny_run
     val = res["validation"]

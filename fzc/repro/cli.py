@@ -97,7 +97,9 @@ def _check_inputs(source, worlds, files, needed) -> None:
     """Every world and hand-set rule file read and checked before the first of the
     training's 20 minutes, so that a typo in test_a.toml is not found after them: each
     world loads and has the starts of the largest team the evaluation runs on it
-    (`robots_needed`), and each rule file has its controller."""
+    (`robots_needed`), each rule file has its controller, and each phase's problem
+    builds as the phase builds it (`check_phases`: something to tune, a team in
+    phase 3's world)."""
     from pathlib import Path
 
     from ..errors import Diagnostic
@@ -106,6 +108,7 @@ def _check_inputs(source, worlds, files, needed) -> None:
     from ..sim.toml_lines import TomlLines
     from ..sim.world import load_world
     from .evaluate import robots_needed
+    from .train import check_phases
 
     need = robots_needed()
     for w in dict.fromkeys(needed):
@@ -121,6 +124,7 @@ def _check_inputs(source, worlds, files, needed) -> None:
                 hint=f"give the map at least {n} starts (a team takes the first N)"))
     for role, f in files.items():
         role_system(load(str(Path(source) / f)), {"coordinate": "flc2"}.get(role, role))
+    check_phases(source, worlds)
 
 
 if __name__ == "__main__":  # python -m fzc.repro.cli

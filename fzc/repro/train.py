@@ -185,6 +185,26 @@ def _as_list(w) -> List[Path]:
     return [Path(w)] if isinstance(w, (str, Path)) else [Path(x) for x in w]
 
 
+def phase_spec(phase: str, source_dir, fixed_dir, worlds: Dict[str, object]):
+    """The problem of a chain's phase: the source file of its controller tuned, the other
+    two controllers from fixed_dir, on the phase's worlds with AGGREGATE."""
+    from ..tune.phases import ProblemSpec
+
+    return ProblemSpec.from_files(phase, Path(source_dir) / FILES[phase],
+                                  _as_list(worlds[phase]), fixed_dir, aggregate=AGGREGATE)
+
+
+def check_phases(source_dir, worlds) -> None:
+    """Before any training: every phase's problem built as run_phase builds it, from the
+    hand-set files (the earlier phases' results that a chain fixes instead have their
+    structure), so that what would stop phase 3 (a flc2.fz with nothing to tune, a
+    phase-3 world without a team) is found before phases 1 and 2 have trained."""
+    source_dir = Path(source_dir)
+    worlds = world_paths(worlds) if not isinstance(worlds, dict) else worlds
+    for phase in PHASES:
+        phase_spec(phase, source_dir, source_dir, worlds).build()
+
+
 def run_phase(phase: str, algorithm: str, seed: int, budget: Budget, source_dir: Path,
               cdir: Path, worlds: Dict[str, Path], workers: Optional[int] = None,
               log: Callable[[str], None] = lambda s: None,
@@ -194,7 +214,6 @@ def run_phase(phase: str, algorithm: str, seed: int, budget: Budget, source_dir:
     from ..cliutil import write_atomic
     from ..errors import FzError
     from ..tune.dist import LocalEvaluator
-    from ..tune.phases import ProblemSpec
     from ..tune.run import RunConfig, header, solution_text, tune, write_outputs
 
     sim = cdir / "sim"
@@ -208,8 +227,7 @@ def run_phase(phase: str, algorithm: str, seed: int, budget: Budget, source_dir:
         if j < k and not src.is_file():
             raise FzError(f"{cdir}: phase {p} has not run ({src} is missing)")
         write_atomic(fixed / FILES[p], src.read_bytes())
-    spec = ProblemSpec.from_files(phase, source_dir / fname, _as_list(worlds[phase]), fixed,
-                                  aggregate=AGGREGATE)
+    spec = phase_spec(phase, source_dir, fixed, worlds)
     pop, iters = budget.pop, budget.of(phase)
     key = _key(algorithm, seed, phase, pop, iters, spec)
     rec_path = cdir / f"phase-{phase}.json"
