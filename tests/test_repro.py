@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 
 import pytest
@@ -420,6 +421,20 @@ def test_cli_finds_what_would_stop_a_later_phase_before_training(tmp_path):
             "world has 1 start") in r.output
     assert not out.exists()
 
+
+def test_cli_refuses_an_out_that_cannot_be_a_folder(tmp_path):
+    """--out /dev/null, --out FILE/sub and --out '' are errors (exit 1) before any work,
+    not a NotADirectoryError after training, nor (for '') the default folder."""
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    for out, msg in ((os.devnull, f"{os.devnull}: error: --out names a file, not a folder"),
+                     (str(f / "sub"), f"{f / 'sub'}: error: --out: {f} is a file, not a "
+                                      "folder"),
+                     ("", "error: --out '': an empty path names no folder")):
+        r = CliRunner().invoke(repro, ["--quick", "--out", out])
+        assert r.exit_code == 1, r.output
+        assert msg in r.output and "internal error" not in r.output
+        assert "training" not in r.output
 
 def test_validation_maps_choose_the_installed_chain(tiny_run):
     layout, res = tiny_run

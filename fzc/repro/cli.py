@@ -57,6 +57,8 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
     from .pipeline import Layout, reproduce
     from .train import FILES, FULL, QUICK
 
+    if out == "":
+        raise FzError("--out '': an empty path names no folder")
     runs = (1 if quick else 10) if runs is None else runs
     if not 1 <= runs <= MAX_RUNS:
         raise FzError(f"--runs must be from 1 to {MAX_RUNS}, got {runs}")
@@ -75,6 +77,7 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
             raise FzError(f"{worlds}: no {w} here (--worlds names the worlds folder)")
     _check_inputs(source, worlds, FILES, needed)
     layout = Layout.default(quick, out, source, worlds)
+    _check_outputs(layout, out)
     budget = QUICK if quick else FULL
     say = (lambda s: None) if quiet else (lambda s: click.echo(s, err=True))
     from ..tune.run import Interrupted
@@ -125,6 +128,29 @@ def _check_inputs(source, worlds, files, needed) -> None:
     for role, f in files.items():
         role_system(load(str(Path(source) / f)), {"coordinate": "flc2"}.get(role, role))
     check_phases(source, worlds)
+
+
+def _check_outputs(layout, out) -> None:
+    """Before any work: every folder the run writes into is (or can be made) a folder
+    where a file can be written (`--out /dev/null`, `--out a_file/sub`), so that the
+    run does not stop at its first write, after training."""
+    from pathlib import Path
+
+    from ..cliutil import probe_writable
+    from ..errors import Diagnostic
+
+    if out is not None:
+        d = Path(out)
+        for up in [d, *d.parents]:
+            if up.exists():
+                if not up.is_dir():
+                    raise FzError(Diagnostic("--out names a file, not a folder" if up == d
+                                             else f"--out: {up} is a file, not a folder", out))
+                break
+    option = "--out" if out is not None else "fzc repro"
+    for f in (layout.work / "results.json", layout.candidate / "flc2.fz",
+              layout.trained / "flc2.fz", layout.report, layout.figures / "fig8_corners.png"):
+        probe_writable(f, option)
 
 
 if __name__ == "__main__":  # python -m fzc.repro.cli
