@@ -18,7 +18,7 @@ from fzc.repro.pipeline import Layout, reproduce
 from fzc.sim.stack import AHEAD, CLEAR, ESCAPE, GUARD, HOLD, SLOW
 from fzc.repro.report import table_one, targets
 from fzc.repro.train import (AGGREGATE, FILES, Budget, pick_chain, retarget_expects,
-                             train_chain)
+                             train_chain, world_paths)
 from fzc.repro.train import WORLDS as TRAIN_WORLDS
 
 from conftest import ROOT, RULES
@@ -208,6 +208,59 @@ def test_finished_phases_are_reused(tiny_run, tmp_path):
     assert [r.F for r in recs] == [chain["phases"][p]["F"] for p in
                                    ("avoid", "select", "coordinate")]
 
+
+
+def test_an_interrupted_phase_resumes_from_its_checkpoint(tmp_path, monkeypatch):
+    """Ctrl-C in a phase's iterations leaves its checkpoint; the next run_phase goes on
+    from it (not from iteration 0) and ends with what an uninterrupted phase writes. A
+    checkpoint that is not this run's is removed and the phase starts over."""
+    import fzc.tune.dist as dist
+    from fzc.repro.train import run_phase
+    from fzc.tune.run import Interrupted
+
+    budget = Budget(pop=6, iters={"avoid": 3, "select": 1, "coordinate": 1}, name="test")
+
+    def phase(cdir, log=lambda s: None):
+        (cdir / "sim").mkdir(parents=True, exist_ok=True)
+        return run_phase("avoid", "mgapso", 3, budget, RULES, cdir, world_paths(WORLDS),
+                         workers=1, log=log)
+
+    def outputs(cdir, rec):
+        return (rec.F, rec.evaluations, (cdir / "flc1_avoid.fz").read_text(),
+                (cdir / "sim" / "flc1_avoid.fz").read_text(),
+                (cdir / rec.files["history"]).read_text())
+
+    whole = tmp_path / "whole"
+    expected = outputs(whole, phase(whole))
+    calls = []
+    real = dist.LocalEvaluator
+
+    class Stopping(real):  # Ctrl-C during the third iteration's evaluation
+        def __call__(self, X):
+            calls.append(len(X))
+            if len(calls) == 3:
+                raise KeyboardInterrupt
+            return super().__call__(X)
+
+    cut = tmp_path / "cut"
+    monkeypatch.setattr(dist, "LocalEvaluator", Stopping)
+    with pytest.raises(Interrupted) as e:
+        phase(cut)
+    assert e.value.iteration == 2 and (cut / "avoid.checkpoint.json").is_file()
+    monkeypatch.setattr(dist, "LocalEvaluator", real)
+    said = []
+    rec = phase(cut, said.append)
+    assert any("resumed from iteration 2" in s for s in said), said
+    assert outputs(cut, rec) == expected
+    assert not (cut / "avoid.checkpoint.json").exists()
+    # another run's (or a damaged) checkpoint: ignored and removed, not an error
+    other = tmp_path / "other"
+    (other).mkdir()
+    (other / "avoid.checkpoint.json").write_text("{}\n")
+    said = []
+    rec = phase(other, said.append)
+    assert any("checkpoint not resumed" in s for s in said), said
+    assert outputs(other, rec) == expected
 
 def test_phases_train_on_several_worlds(tiny_run):
     """Phases 1 and 2 are scored over several worlds (their mean); the records and the

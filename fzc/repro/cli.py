@@ -10,7 +10,8 @@ work files in build/repro/. `--quick` (tiny
 budgets, 1 run unless --runs says otherwise; a few minutes) and `--out DIR`
 keep everything inside one folder (default for --quick: build/repro-quick).
 Finished phases are reused from the work folder when their settings and inputs
-are the same, so an interrupted reproduction goes on where it stopped (the
+are the same, and a phase cut short resumes from its checkpoint, so an
+interrupted reproduction goes on where it stopped (the
 tuner's code is not compared: `--retrain` after changing it).
 
 Exit codes: 0 done (whether or not the targets are met: the report says);
@@ -86,7 +87,8 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
         res = reproduce(layout, runs, budget, seed, workers=workers, log=say, retrain=retrain)
     except Interrupted as e:  # Ctrl-C in a phase's iterations: the tuner's own exception
         click.echo(f"fzc: interrupted (a phase after iteration {e.iteration}); the same "
-                   "command goes on from the phases it finished", err=True)
+                   "command goes on from there (finished phases reused, this one resumed "
+                   f"from {e.checkpoint})", err=True)
         sys.exit(130)
     if not quiet:
         for t in res["targets"]:

@@ -19,7 +19,11 @@ as `fzc tune` picks) is written back twice:
 Each finished phase leaves ``CHAIN/phase-NAME.json`` (objectives, front size,
 distinct sets, time). A phase whose record exists with the same settings and
 inputs (algorithm, seed, budget, rule texts, world) is not run again: an
-interrupted reproduction resumes phase by phase.
+interrupted reproduction resumes phase by phase. A phase interrupted in its
+iterations goes on from its checkpoint (``CHAIN/PHASE.checkpoint.json``, saved
+after every iteration) when the tuner accepts it as this run's, as `fzc tune
+--resume` does, and ends as an uninterrupted run would; a checkpoint of other
+settings or inputs (or any, with ``retrain``) is removed and the phase starts over.
 
 Each phase trains on several worlds (WORLDS), its objectives the mean over them
 (AGGREGATE); the worlds' texts, in order, are part of the key. The tuner's code is not part
@@ -243,11 +247,16 @@ def run_phase(phase: str, algorithm: str, seed: int, budget: Budget, source_dir:
             pass
     problem = spec.build()
     cfg = RunConfig(algorithm=algorithm, pop=pop, iters=iters, seed=seed)
+    ck = cdir / f"{phase}.checkpoint.json"
+    if retrain and ck.exists():  # --retrain: from iteration 0, whatever was saved
+        ck.unlink()
     ev = LocalEvaluator(problem, workers)
     t0 = time.perf_counter()
     try:
         start_F = [float(v) for v in problem.evaluate(problem.x0[None, :])[0]]
-        res = tune(problem, cfg, evaluate=ev, checkpoint=str(cdir / f"{phase}.checkpoint.json"))
+        res = _resume(problem, cfg, ev, ck, f"{algorithm} seed {seed} {phase}", log)
+        if res is None:
+            res = tune(problem, cfg, evaluate=ev, checkpoint=str(ck))
     finally:
         ev.close()
     secs = time.perf_counter() - t0
@@ -272,13 +281,38 @@ def run_phase(phase: str, algorithm: str, seed: int, budget: Budget, source_dir:
                       aggregate=AGGREGATE, files={"written": fname, "sim": f"sim/{fname}",
                                       "history": Path(written.history).name})
     write_atomic(rec_path, json.dumps(rec.to_dict(), indent=1, sort_keys=True) + "\n")
-    ck = cdir / f"{phase}.checkpoint.json"
     if ck.exists():
         ck.unlink()
     log(f"{algorithm} seed {seed} {phase}: "
         + ", ".join(f"{n} = {v:.4g}" for n, v in zip(rec.objectives, Fi))
         + (f", {distinct['total']}/{n_sets} sets" if distinct else "") + f" ({secs:.1f} s)")
     return rec
+
+
+def _resume(problem, cfg, evaluate, ck: Path, what: str, log):
+    """The phase's run resumed from its checkpoint (an interrupted invocation's), or None
+    when there is none or it is not this run's. `tune(resume=True)` checks it as `fzc
+    tune --resume` does (the fingerprint: rule texts, worlds, phase, algorithm, settings,
+    population, seed; a sane state; not past cfg.iters), and a resumed run ends with the
+    outputs of an uninterrupted one. A checkpoint it refuses (other settings or inputs,
+    a damaged file) is removed, and the phase starts from iteration 0."""
+    from ..errors import FzError
+    from ..tune.run import tune
+
+    if not ck.is_file():
+        return None
+    ready = []
+    try:
+        res = tune(problem, cfg, evaluate=evaluate, checkpoint=str(ck), resume=True,
+                   on_ready=ready.append)
+    except FzError as e:
+        if ready:  # the checkpoint was taken: an error of the run itself
+            raise
+        log(f"{what}: checkpoint not resumed ({e.diagnostics[0].message}); from iteration 0")
+        ck.unlink(missing_ok=True)
+        return None
+    log(f"{what}: resumed from iteration {res.resumed_from} of its checkpoint")
+    return res
 
 
 def train_chain(algorithm: str, seed: int, budget: Budget, source_dir, root, worlds,
