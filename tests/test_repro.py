@@ -14,7 +14,7 @@ from click.testing import CliRunner
 
 from fzc.repro.cli import repro
 from fzc.repro.evaluate import Plan, n_unseen, unseen_world_text, validation_world_text
-from fzc.repro.pipeline import Layout, reproduce
+from fzc.repro.pipeline import Layout, reproduce, shown
 from fzc.sim.stack import AHEAD, CLEAR, ESCAPE, GUARD, HOLD, SLOW
 from fzc.repro.report import table_one, targets
 from fzc.repro.train import (AGGREGATE, FILES, Budget, pick_chain, retarget_expects,
@@ -62,6 +62,49 @@ def test_report_and_figures_are_written(tiny_run):
     assert "4.205 +- 0.976" in text and "0.63 +- 0.097" in text
 
 
+
+def test_report_names_the_folders_the_run_used(tiny_run, tmp_path):
+    """The report names --rules, the trained rules and --worlds as the run had them
+    (relative to the current folder where they lie in it); with the default folders,
+    or a results.json that predates the record, its text is what it always was."""
+    import copy
+
+    from fzc.repro.pipeline import notes
+    from fzc.repro.report import differences, write_report
+
+    layout, res = tiny_run
+    assert res["meta"]["paths"] == {"rules": shown(layout.source),
+                                    "trained": shown(layout.trained),
+                                    "worlds": shown(layout.worlds)}
+
+    def report(paths):
+        r = copy.deepcopy(res)
+        if paths is None:
+            del r["meta"]["paths"]
+        else:
+            r["meta"]["paths"] = paths
+        r["notes"] = notes(r)  # before differences(), which ends with them
+        r["differences"], r["targets"] = differences(r), targets(r)
+        return write_report(r, tmp_path / "r.md", {})
+
+    default = {"rules": "rules", "trained": "rules/trained", "worlds": "worlds"}
+    text = report(default)
+    assert report(None) == text
+    assert "rules/trained/flc2.fz" in text and "hand-set rule files in rules/ " in text
+    assert "worlds/corners.toml" in text
+    other = report({"rules": "my/hand", "trained": "out/trained", "worlds": "maps"})
+    for old in ("rules/trained", "rules/ ", "rules/)", "worlds/"):
+        assert old not in other, old
+    assert "out/trained/flc2.fz" in other and "hand-set rule files in my/hand/ " in other
+    assert "maps/corners.toml" in other and "maps/test_a.toml" in other
+
+
+def test_shown_is_relative_inside_the_current_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert shown(Path("rules")) == "rules" and shown(tmp_path / "rules" / "trained") == \
+        "rules/trained"
+    assert shown(Path("/elsewhere/w")) == "/elsewhere/w" and shown(tmp_path) == "."
+
 def test_results_are_sane(tiny_run):
     layout, res = tiny_run
     saved = json.loads((layout.work / "results.json").read_text(encoding="utf-8"))
@@ -107,7 +150,9 @@ def test_results_are_sane(tiny_run):
         assert c["blocked"] == 0 or "_held" in c["group"]  # guard stops: the guard's only
     # the installed files reproduce the tuner's phase-3 objectives
     assert saved["check"]["same"]
-    assert {t["target"][:12] for t in saved["targets"]} >= {"rules/traine", "Fig 8: the f"}
+    assert {t["target"][:12] for t in saved["targets"]} >= {"Fig 8: the f"}
+    assert any(t["target"].startswith(f"{shown(layout.trained)}: every team")  # its folder
+               for t in saved["targets"])
     assert all(isinstance(t["met"], bool) for t in saved["targets"])
 
 

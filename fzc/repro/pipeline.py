@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Callable, Dict, Optional
 
 from .evaluate import Plan
-from .report import _g, _team_ok
+from .report import _g, _names, _team_ok
 
 
 @dataclass(frozen=True)
@@ -53,6 +53,18 @@ class Layout:
         d = Path(out or "build/repro-quick")
         return cls(d, d / "trained", d / "reproduction.md", d / "figures", Path(source),
                    Path(worlds))
+
+
+def shown(path) -> str:
+    """A folder as the report names it: relative to the current folder when it lies
+    inside it (the default run: rules, rules/trained, worlds), else as given."""
+    p = Path(path)
+    try:
+        rel = Path(os.path.abspath(p)).relative_to(Path.cwd())
+        p = rel if str(rel) != "." else Path(".")
+    except ValueError:
+        pass
+    return p.as_posix().rstrip("/") or "."
 
 
 def _meta(runs, budget, seed, command) -> Dict:
@@ -85,6 +97,8 @@ def reproduce(layout: Layout, runs: int, budget, seed: int = 0, plan: Plan = Pla
     args = args[1:] if args[:1] == ["repro"] else args  # `fzc repro ...`: argv[1] is "repro"
     command = command or " ".join(["fzc repro"] + [shlex.quote(a) for a in args])
     meta = _meta(runs, budget, seed, command)
+    meta["paths"] = {"rules": shown(layout.source), "trained": shown(layout.trained),
+                     "worlds": shown(layout.worlds)}
     worlds = world_paths(layout.worlds)
     meta["worlds"] = {p: [str(w) for w in worlds[p]] for p in PHASES}
     meta["aggregate"] = AGGREGATE
@@ -284,6 +298,8 @@ def _team_line(cases) -> str:
 def notes(results: Dict) -> list:
     """Measured observations for the differences section."""
     N = []
+    nm = _names(results)
+    hand, trained = nm["rules"] + "/", nm["trained"]
     cases = results["eval"]["cases"]
     tr = [c for c in cases if c["group"] == "teams"]
     bs = [c for c in cases if c["group"] == "baseline"]
@@ -305,7 +321,7 @@ def notes(results: Dict) -> list:
         dup = len(ants) - len(set(ants))
         single = [k for k, v in t2.get("sets", {}).items() if len(v) == 1]
         if dup or single:
-            N.append(f"**Merging goes further than the paper's**: rules/trained/flc2.fz keeps "
+            N.append(f"**Merging goes further than the paper's**: {trained}/flc2.fz keeps "
                      f"{t2['distinct']} of {t2['n_sets']} sets (the paper: 20)"
                      + (f"; {', '.join(single)} keep{'s' if len(single) == 1 else ''} a "
                         f"single set, so FLC2 no longer distinguishes values of "
@@ -436,15 +452,15 @@ def notes(results: Dict) -> list:
         ok_b = sum(c["arrived"] == c["robots"] for c in bs)
         N.append(f"**Trained against hand-set**: on the test maps {ok_t} of {len(tr)} trained "
                  f"teams arrive completely ({sum(c['collisions'] for c in tr)} collisions in "
-                 f"all), against {ok_b} of {len(bs)} with the hand-set rules/ "
+                 f"all), against {ok_b} of {len(bs)} with the hand-set {hand} "
                  f"({sum(c['collisions'] for c in bs)} collisions).")
     cmp_ = compare_stacks(cases)
     if cmp_:
         a_, b_ = cmp_["trained"], cmp_["hand"]
-        N.append("**Install check** (the candidate goes into rules/trained only if, on the "
+        N.append(f"**Install check** (the candidate goes into {trained} only if, on the "
                  "test maps, the unseen maps and corners.toml with FLC2 on, at least as many "
                  "teams arrive completely without an obstacle collision as with the hand-set "
-                 "rules/, and at least as many robots arrive without one; the team target "
+                 f"{hand}, and at least as many robots arrive without one; the team target "
                  "without its spread): trained "
                  f"{a_['clean_teams']} teams and {a_['clean_robots']}/{a_['robots']} robots "
                  f"({a_['arrived']} arrive, {a_['colliding']} robots on "

@@ -148,6 +148,15 @@ def _span_note(seen: List[dict], blind: List[dict]) -> str:
                   "docs/tuning.md, \"Lanes round the target\").")
 
 
+def _names(results: Dict) -> Dict[str, str]:
+    """The folders the report names, as the run had them (`meta["paths"]`: --rules,
+    the trained rules, --worlds); a results.json from before they were recorded, and
+    the default run, name rules, rules/trained and worlds."""
+    p = (results.get("meta") or {}).get("paths") or {}
+    return {"rules": p.get("rules", "rules"), "trained": p.get("trained", "rules/trained"),
+            "worlds": p.get("worlds", "worlds")}
+
+
 def _team_ok(c: dict) -> bool:
     return (c["arrived"] == c["robots"] and c["collisions"] == 0 and c["spread"] is not None
             and c["spread"] <= 1.0)
@@ -156,9 +165,10 @@ def _team_ok(c: dict) -> bool:
 def targets(results: Dict) -> List[Dict]:
     """The issue's targets, each {"target", "met", "detail"}."""
     T = []
+    nm = _names(results)
     teams = _cases(results, "teams")
     if teams:
-        T.append(_team_target(teams, "rules/trained: every team of 10/20/30 on test_a and "
+        T.append(_team_target(teams, f"{nm['trained']}: every team of 10/20/30 on test_a and "
                                      "test_b arrives, no collisions, arrival spread <= 1 step"))
     T.extend(_blind_target(results, "teams_blind", "the same teams with the robots left out "
                                                    "of each other's lidar scans"))
@@ -373,16 +383,17 @@ def _rule_table(rules: Sequence[str]) -> List[str]:
 def _choice(results: Dict) -> str:
     """How rules/trained was chosen, with every M-GA-PSO chain's validation figures."""
     seed = results["chosen"]["seed"]
+    trained = _names(results)["trained"]
     val = results.get("validation")
     if not val or not val.get("by_seed"):
-        return ("- **rules/trained** is the M-GA-PSO chain with the smallest phase-3 weighted "
+        return (f"- **{trained}** is the M-GA-PSO chain with the smallest phase-3 weighted "
                 "sum on the training world (the tuner's own criterion; the test maps play no "
                 f"part in the choice): seed {seed}.")
     rows = "; ".join(f"seed {s}: {v['collisions']} collisions, {v['arrived']}/{v['robots']} "
                      f"arrived, spread sum {v['spread']:.0f}"
                      for s, v in sorted(val["by_seed"].items(), key=lambda kv: int(kv[0])))
     teams = "/".join(str(n) for n in val["teams"])
-    return ("- **rules/trained** is the M-GA-PSO chain whose stack does best on three "
+    return (f"- **{trained}** is the M-GA-PSO chain whose stack does best on three "
             f"validation maps ({', '.join(val['maps'])}: generated clutter, other seeds, "
             f"targets and formations; teams of {teams}, FLC2 on): the fewest obstacle "
             "collisions, then the most arrivals, then the smallest summed arrival spread (a "
@@ -409,6 +420,8 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
     path = Path(path)
     base = path.parent
     meta = results["meta"]
+    nm = _names(results)
+    hand, trained, worlds = nm["rules"] + "/", nm["trained"], nm["worlds"]
     chains = results["train"]["chains"]
     t1 = table_one(chains)
     L: List[str] = []
@@ -441,7 +454,7 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         a(f"Installed into `{inst['dir']}`: **yes** (the install check is met; below)."
           if inst["ok"] else
           f"Installed into `{inst['dir']}`: **no**, the candidate fails the install check "
-          f"(below) and stays in `{inst['candidate']}`; where this page says rules/trained "
+          f"(below) and stays in `{inst['candidate']}`; where this page says {trained} "
           "it means that candidate, and `fzc sim` keeps whatever that folder held before.")
         a("")
     # ---------------------------------------------------------------- targets
@@ -478,7 +491,7 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
       "is 0 in every world, the max's optimum; the mean keeps every world in the search "
       "(the max scores only each objective's worst world), and in the tuner's own check "
       "(docs/tune-cli.md) it varied less between seeds. No test map and no unseen map is "
-      "among the training worlds (worlds/train_*.toml, docs/worlds.md).")
+      f"among the training worlds ({worlds}/train_*.toml, docs/worlds.md).")
     per_it = iteration_seconds(chains)
     dflt = {"avoid": 200, "select": 200, "coordinate": 100}
     at_default = sum(per_it[p] * dflt[p] for p in per_it) * len(chains)
@@ -505,7 +518,7 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
       f"{meta['seeds'].split('..')[0]} + k - 1, the same seed in its three phases). The "
       "solution carried forward, and reported in Table I, is the final front's entry with the "
       "smallest eq-24 weighted sum (the paper's pick; for PSO its best particle).")
-    a("- **Initial solutions.** Every run starts from the hand-set rule files in rules/ "
+    a(f"- **Initial solutions.** Every run starts from the hand-set rule files in {hand} "
       "(the tuner seeds its population with the file's values).")
     a("- **The fixed controllers of later phases** are the chosen solution written in the "
       "source file's structure (merged sets written with their equal values): the same "
@@ -521,10 +534,10 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
       "'no collisions' includes them; the targets use obstacle collisions, and contacts are "
       "reported beside them). fzc's stack never lets two robots overlap (`guard_robots`, "
       "a bumper: a move that would is not made), so its rows hold no robot contacts.")
-    a("- **Fig 8** runs the 20 robots of worlds/corners.toml with FLC2 off (the switches "
+    a(f"- **Fig 8** runs the 20 robots of {worlds}/corners.toml with FLC2 off (the switches "
       "alone) and on (the whole stack); the hand-coded switch is fzc/sim/baseline.py "
       "(`Options(switch=\"handcoded\")`, switch distance 20 m).")
-    a("- **Figs 9-10** take the first n starts of worlds/test_a.toml and test_b.toml "
+    a(f"- **Figs 9-10** take the first n starts of {worlds}/test_a.toml and test_b.toml "
       "(`--robots n`: nearest first), the paper's targets (100, 350) and (400, 100).")
     a("- **Robustness**: the same teams with Gaussian lidar noise per sector and step, "
       "sigma 0.5 m and 2 m (`[lidar] noise_std`, drawn from the world's seed).")
@@ -575,7 +588,7 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
     # ---------------------------------------------------------------- Fig 8
     a("## Fig 8: the fuzzy behaviour selector against the hand-coded switch")
     a("")
-    a("20 robots on worlds/corners.toml, rules/trained.")
+    a(f"20 robots on {worlds}/corners.toml, {trained}.")
     a("")
     L.extend(_case_table(_cases(results, "fig8")))
     a("")
@@ -586,13 +599,13 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
     # ---------------------------------------------------------------- Figs 9-10
     a("## Figs 9-10: teams of 10, 20 and 30 robots, one set of controllers")
     a("")
-    a("rules/trained, no retraining; the hand-set rules/ below for comparison. The paper: "
+    a(f"{trained}, no retraining; the hand-set {hand} below for comparison. The paper: "
       "spread 0-1 steps; completion 786-788 (target (100, 350)) and 795-924 steps "
       "(target (400, 100)).")
     a("")
     L.extend(_case_table(_cases(results, "teams")))
     a("")
-    _block(L, "The hand-set rules/ (the training's starting point) on the same teams:",
+    _block(L, f"The hand-set {hand} (the training's starting point) on the same teams:",
            _cases(results, "baseline"))
     for k in ("fig9", "fig10", "fig9_distance", "fig10_distance", "arrivals"):
         if k in figures:
@@ -696,14 +709,14 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         a("")
         L.extend(_case_table(un))
         a("")
-        _block(L, "The hand-set rules/ on the same maps:", _cases(results, "baseline_unseen"))
-        _block(L, "rules/trained on the same maps, the robots left out of each other's scans "
+        _block(L, f"The hand-set {hand} on the same maps:", _cases(results, "baseline_unseen"))
+        _block(L, f"{trained} on the same maps, the robots left out of each other's scans "
                   "(`[lidar] see_robots = false`, as in the Figs 9-10 section):",
                _cases(results, "unseen_blind"))
-        _block(L, "rules/trained on the same maps, unseen by each other and waiting for the "
+        _block(L, f"{trained} on the same maps, unseen by each other and waiting for the "
                   "team in their lanes (as in the Figs 9-10 section):",
                _cases(results, "unseen_held"))
-        _block(L, "rules/trained on the same maps, seeing each other and waiting for the team "
+        _block(L, f"{trained} on the same maps, seeing each other and waiting for the team "
                   "in their lanes:",
                _cases(results, "unseen_held_seen"))
         if "unseen" in figures:
@@ -714,7 +727,7 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
     if ab:
         a("## Which trained part helps or hurts: hand-set and trained controllers combined")
         a("")
-        a("Every combination of the hand-set (H, rules/) and trained (T, rules/trained's "
+        a(f"Every combination of the hand-set (H, {hand}) and trained (T, {trained}'s "
           "values) avoidance controller, selector and FLC2 (in that order), FLC2 on; each cell "
           "is arrived/robots, obstacle collisions, arrival spread. phase3 is phase 3's "
           "training map (4 robots); test_a, test_b with 10 robots; corners with 20.")
@@ -733,7 +746,7 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
     # ---------------------------------------------------------------- Table II
     t2 = results.get("table2")
     if t2:
-        a("## Table II: the learned FLC2 rules, as they read in rules/trained/flc2.fz")
+        a(f"## Table II: the learned FLC2 rules, as they read in {trained}/flc2.fz")
         a("")
         a("Each input's sets after merging, named by linguistic labels in the order of their "
           "centres (the tuner's write-back), then the rules verbatim. The consequents are "
@@ -761,7 +774,7 @@ def write_report(results: Dict, path, figures: Dict[str, str]) -> str:
         a("## Figs 11-12: FLC2's membership functions with and without interpretability")
         a("")
         s = results.get("sets", {})
-        a(f"With the interpretability step (rules/trained/flc2.fz, M-GA-PSO seed "
+        a(f"With the interpretability step ({trained}/flc2.fz, M-GA-PSO seed "
           f"{results['chosen']['seed']}): {s.get('with', '-')} distinct sets of 50; without "
           f"it (the best M-GA-PSO no-interpret. chain, seed {s.get('plain_seed', '-')}): "
           f"{s.get('without', '-')} of 50. Over all runs: "
@@ -793,7 +806,7 @@ def differences(results: Dict) -> List[str]:
     chains = results["train"]["chains"]
     t1 = table_one(chains)
     D = ["**The maps.** The paper's training and test maps (Fig 7) are not published; "
-         "worlds/ holds stand-ins (paper-gaps.md), so absolute values (f4, f6, completion "
+         f"{_names(results)['worlds']}/ holds stand-ins (paper-gaps.md), so absolute values (f4, f6, completion "
          "steps) are not comparable, only orderings and the team-size claims."]
     f1 = t1["mgapso"]["f1"][0]
     f1_0 = [c["phases"]["avoid"]["start_F"][0] for c in chains
