@@ -372,6 +372,22 @@ def test_a_start_that_ends_every_episode_at_once_is_refused_before_the_run(tmp_p
     assert not (tmp_path / "o.fz").exists()
 
 
+def test_the_start_blamed_for_a_stop_at_once_is_the_one_whose_scan_reads_the_obstacle(
+        tmp_path):
+    """With several starts, the one named is the one whose own first scan ends the
+    episode (eq 19), not the first start in the list."""
+    w = tmp_path / "two.toml"
+    w.write_text("[world]\nsize = [100, 100]\nmax_steps = 30\n[[obstacle]]\n"
+                 "type = \"circle\"\ncenter = [50, 50]\nradius = 5\n[scenario]\n"
+                 "target = [90, 90]\nstarts = [\n  [20, 20, 0],\n  [55.55, 50, 1.57],\n]\n")
+    code, out = run(["tune", str(RULES / "flc1_avoid.fz"), "--phase", "avoid", "--world",
+                     str(w), "--rules", str(RULES), "--out", str(tmp_path / "o.fz"),
+                     "--iters", "1", "--pop", "4"])
+    assert code == 1 and f"{w}:12: error: [scenario] starts: start 2 (55.55, 50) reads " \
+        "an obstacle within 0.1 m" in out, out
+    assert "start 1" not in out
+
+
 def test_default_world_comes_from_the_phase(tmp_path, monkeypatch):
     monkeypatch.chdir(ROOT)
     code, out = run(["tune", str(RULES / "flc1_select.fz"), "--phase", "select", "--rules",

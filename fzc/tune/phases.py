@@ -507,17 +507,24 @@ class Problem:
         from ..sim.toml_lines import TomlLines
 
         T = self.thetas(self.x0[None, :])
+
+        def run(w):
+            return run_population(w, self.controllers, T, self.phase.role, self.options)
+
         for src, w in zip(self.spec.worlds, self.worlds):
-            res = run_population(w, self.controllers, T, self.phase.role, self.options)
-            if res.steps[0] > 0:
+            if run(w).steps[0] > 0:
                 continue
             lines = TomlLines(src.text)
+            starts = w.scenario.starts
             d_miss, (tx, ty) = w.scenario.d_miss, w.target_at(0)
-            for i, (x, y, _) in enumerate(w.scenario.starts):
+            for i, (x, y, _) in enumerate(starts):
                 if math.hypot(x - tx, y - ty) <= d_miss:
                     why, other = (f"is within d_miss ({d_miss:g} m) of the target: it has "
                                   "arrived before it moves"), "the target"
-                elif self.options.stop_on_clearance is not None:
+                elif self.options.stop_on_clearance is not None and (
+                        len(starts) == 1 or run(replace(w, scenario=replace(
+                            w.scenario, starts=(starts[i],)))).steps[0] == 0):
+                    # this start's own first scan stops the episode (alone in the world)
                     why = (f"reads an obstacle within {self.options.stop_on_clearance:g} m "
                            f"of the robot's edge in its first scan, which ends a phase-"
                            f"{self.phase.name} episode at once (eq 19)")
