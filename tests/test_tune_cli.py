@@ -388,6 +388,32 @@ def test_the_start_blamed_for_a_stop_at_once_is_the_one_whose_scan_reads_the_obs
     assert "start 1" not in out
 
 
+def test_a_team_that_all_starts_at_the_target_is_refused_as_nothing_to_learn(tmp_path):
+    """Phase coordinate with every start within d_miss: every candidate scores f5 =
+    f6 = 0 (not inf), so the refusal says there is nothing to learn, at the starts'
+    line. One robot at the target of several: a warning at its start, and the run
+    goes on. Phase avoid with one of two at the target: that robot never scans (f1
+    undefined), refused before the run instead of ending in "no feasible solution"."""
+    team = "starts = [\n  [60, 80, 0.7532],\n  [150, 60, 0.9476],\n"
+    w = edited_world(tmp_path, "at.toml", "phase3.toml", team + "  [70, 200, 0.5261],\n"
+                     "  [200, 120, 0.9653],\n", "starts = [\n  [380, 381, 0.75],\n"
+                     "  [379, 380, 0.9],\n")  # the target is (380, 380)
+    line = w.read_text().splitlines().index("starts = [") + 1
+    code, out = run(args_on(w, "coordinate", tmp_path / "o.fz", iters=1))
+    assert code == 1 and f"{w}:{line}: error: [scenario] starts: every robot starts at the " \
+        "target" in out and "f5 = f6 = 0: there is nothing to learn" in out, out
+    assert "would score inf" not in out and not (tmp_path / "o.fz").exists()
+    w = edited_world(tmp_path, "one.toml", "phase3.toml", team,
+                     "starts = [\n  [380, 381, 0.75],\n  [150, 60, 0.9476],\n")
+    code, out = run(args_on(w, "coordinate", tmp_path / "o.fz", iters=1))
+    assert code == 0 and f"{w}:{line + 1}: warning: [scenario] starts: start 1 (380, 381) " \
+        "is within d_miss (5 m) of the target" in out, out
+    p1 = edited_world(tmp_path, "p1.toml", "phase1.toml", "starts = [[290, 250, 1.5708]]",
+                      "starts = [[290, 250, 1.5708], [480, 479, 0]]")  # target (480, 480)
+    code, out = run(args_on(p1, "avoid", tmp_path / "a.fz", iters=1))
+    assert code == 1 and "start 2 (480, 479) is within d_miss (5 m) of the target" in out \
+        and "f1" in out and "iteration" not in out, out
+
 def test_default_world_comes_from_the_phase(tmp_path, monkeypatch):
     monkeypatch.chdir(ROOT)
     code, out = run(["tune", str(RULES / "flc1_select.fz"), "--phase", "select", "--rules",

@@ -296,7 +296,7 @@ def _tune(stage, rules_file, phase_name, worlds, aggregate, rules_dir, system, a
     problem.check_worlds()  # a start that ends every episode at once: say so now
     if not quiet:  # as fzc sim does: a coarse step, an obstacle outside the box
         echo_diags([d for w in problem.worlds for d in w.warnings]
-                   + _phase_warnings(ph.name, problem.worlds))
+                   + problem.start_warnings() + _phase_warnings(ph.name, problem.worlds))
     if scheduler is not None:
         from .dist import DaskEvaluator
 

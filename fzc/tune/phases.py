@@ -497,47 +497,106 @@ class Problem:
         return np.where(np.isfinite(s), s, np.inf)
 
     # ------------------------------------------------------------ evaluation
+    def _at_target(self, w) -> Tuple[int, ...]:
+        """The starts (indices) within d_miss of the target: those robots have arrived
+        before they move."""
+        d_miss, (tx, ty) = w.scenario.d_miss, w.target_at(0)
+        return tuple(i for i, (x, y, _) in enumerate(w.scenario.starts)
+                     if math.hypot(x - tx, y - ty) <= d_miss)
+
     def check_worlds(self) -> None:
-        """Before a run: an FzError at a world's start when its episode ends before the
-        first move whatever the parameters (a start already at the target, or, in
-        phase avoid, one whose scan reads within D_MIN of an obstacle: eq 19's stop).
-        Every candidate would score inf, and the run would end, after its whole budget,
-        in "no feasible solution"."""
+        """Before a run: an FzError at a world's starts when no candidate can score there
+        whatever the parameters: every start already at the target (nothing to learn;
+        in phase avoid every candidate would score inf), in phase avoid any start at
+        the target (its robot never scans: f1 is undefined) or one whose first scan
+        reads within D_MIN of an obstacle (eq 19's stop). The run would otherwise end,
+        after its whole budget, in "no feasible solution" or in the file's own values."""
         from ..sim.scenario import run_population
         from ..sim.toml_lines import TomlLines
 
         T = self.thetas(self.x0[None, :])
+        avoid = self.phase.name == "avoid"
 
         def run(w):
             return run_population(w, self.controllers, T, self.phase.role, self.options)
 
         for src, w in zip(self.spec.worlds, self.worlds):
+            lines = TomlLines(src.text)
+            starts, d_miss = w.scenario.starts, w.scenario.d_miss
+            at = self._at_target(w)
+            if len(at) == len(starts):
+                if len(starts) == 1:
+                    (x, y, _), = starts
+                    what = (f"start 1 ({x:g}, {y:g}) is within d_miss ({d_miss:g} m) of the "
+                            "target: it has arrived before it moves")
+                else:
+                    what = (f"every robot starts at the target (all {len(starts)} starts "
+                            f"are within d_miss, {d_miss:g} m, of it): they have arrived "
+                            "before they move")
+                score = ("every candidate would score inf (f2 = 1 / 0 steps)" if avoid
+                         else f"every candidate scores {' = '.join(self.objectives)} = 0: "
+                         "there is nothing to learn")
+                raise FzError(Diagnostic(
+                    f"[scenario] starts: {what}; {score}", src.path,
+                    lines.key("scenario", 0, "starts"),
+                    hint="move the start" + "s" * (len(starts) > 1) + ", or the target"))
+            if avoid and at:
+                i = at[0]
+                x, y, _ = starts[i]
+                raise FzError(Diagnostic(
+                    f"[scenario] starts: start {i + 1} ({x:g}, {y:g}) is within d_miss "
+                    f"({d_miss:g} m) of the target: it has arrived before it moves and "
+                    "never scans, so f1 (its mean |L7 - D_BF|) is undefined; every "
+                    "candidate would score inf", src.path,
+                    lines.element("scenario", 0, "starts", (i,)),
+                    hint="move the start, or the target"))
             if run(w).steps[0] > 0:
                 continue
-            lines = TomlLines(src.text)
-            starts = w.scenario.starts
-            d_miss, (tx, ty) = w.scenario.d_miss, w.target_at(0)
-            for i, (x, y, _) in enumerate(starts):
-                if math.hypot(x - tx, y - ty) <= d_miss:
-                    why, other = (f"is within d_miss ({d_miss:g} m) of the target: it has "
-                                  "arrived before it moves"), "the target"
-                elif self.options.stop_on_clearance is not None and (
-                        len(starts) == 1 or run(replace(w, scenario=replace(
-                            w.scenario, starts=(starts[i],)))).steps[0] == 0):
-                    # this start's own first scan stops the episode (alone in the world)
-                    why = (f"reads an obstacle within {self.options.stop_on_clearance:g} m "
-                           f"of the robot's edge in its first scan, which ends a phase-"
-                           f"{self.phase.name} episode at once (eq 19)")
-                    other = "the obstacle"
-                else:
-                    continue
-                line = lines.element("scenario", 0, "starts", (i,))
+            clear = self.options.stop_on_clearance
+            if clear is not None:
+                why = (f"reads an obstacle within {clear:g} m of the robot's edge in its "
+                       f"first scan, which ends a phase-{self.phase.name} episode at once "
+                       "(eq 19); every candidate would score inf")
+                for i, start in enumerate(starts):
+                    alone = replace(w, scenario=replace(w.scenario, starts=(start,)))
+                    if len(starts) > 1 and run(alone).steps[0] > 0:
+                        continue
+                    x, y, _ = start
+                    raise FzError(Diagnostic(
+                        f"[scenario] starts: start {i + 1} ({x:g}, {y:g}) {why}", src.path,
+                        lines.element("scenario", 0, "starts", (i,)),
+                        hint="move the start, or the obstacle"))
                 raise FzError(Diagnostic(
-                    f"[scenario] starts: start {i + 1} ({x:g}, {y:g}) {why}; every "
-                    "candidate would score inf", src.path, line,
-                    hint=f"move the start, or {other}"))
+                    f"[scenario] starts: a robot's first scan reads within {clear:g} m of "
+                    f"its edge (no start does alone: the robots read each other), which "
+                    f"ends a phase-{self.phase.name} episode at once (eq 19); every "
+                    "candidate would score inf", src.path,
+                    lines.key("scenario", 0, "starts"), hint="move the starts apart"))
             raise FzError(Diagnostic("the episode ends at step 0 whatever the parameters",
                                      src.path))
+
+    def start_warnings(self) -> list:
+        """Warnings for starts that leave part of a run's objectives fixed: in phases
+        select and coordinate a robot that starts at the target (not every one: that is
+        an error) arrives at step 0 whatever the parameters."""
+        from ..sim.toml_lines import TomlLines
+
+        out = []
+        for src, w in zip(self.spec.worlds, self.worlds):
+            at = self._at_target(w)
+            if not at or len(at) == len(w.scenario.starts):
+                continue
+            lines = TomlLines(src.text)
+            for i in at:
+                x, y, _ = w.scenario.starts[i]
+                out.append(Diagnostic(
+                    f"[scenario] starts: start {i + 1} ({x:g}, {y:g}) is within d_miss "
+                    f"({w.scenario.d_miss:g} m) of the target: that robot arrives at step "
+                    "0 whatever the parameters"
+                    + (", so T_1 = 0 in every episode" if self.phase.name == "coordinate"
+                       else ""), src.path, lines.element("scenario", 0, "starts", (i,)),
+                    severity="warning"))
+        return out
 
     def objectives_of(self, res, world=None) -> np.ndarray:
         """A population result's objectives (P, 2) in `world` (default: the first)."""
