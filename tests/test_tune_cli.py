@@ -414,6 +414,28 @@ def test_a_team_that_all_starts_at_the_target_is_refused_as_nothing_to_learn(tmp
     assert code == 1 and "start 2 (480, 479) is within d_miss (5 m) of the target" in out \
         and "f1" in out and "iteration" not in out, out
 
+@pytest.mark.parametrize("tuned", [False, True])
+def test_a_bad_avoidance_output_unit_says_where_as_fzc_sim_does(tuned, tmp_path):
+    """The avoidance controller's unit (deg or rad) is checked at the unit in the file,
+    whether that file is a fixed controller of --rules or the one being tuned."""
+    rd = tmp_path / "rules"
+    rd.mkdir()
+    for f in FILES.values():
+        (rd / f).write_text((RULES / f).read_text())
+    av = rd / "flc1_avoid.fz"
+    src = av.read_text()
+    line = next(i for i, ln in enumerate(src.splitlines(), 1) if ln.strip().startswith("output"))
+    col = src.splitlines()[line - 1].index("deg") + 1
+    av.write_text(src.replace("] deg", "] m", 1))
+    phase = "avoid" if tuned else "coordinate"
+    rule = av if tuned else RULES / FILES[phase]
+    code, out = run(["tune", str(rule), "--phase", phase, "--world", str(WORLDS / WORLD[phase]),
+                     "--rules", str(rd), "--pop", "4", "--iters", "1",
+                     "--out", str(tmp_path / "o.fz")])
+    assert code == 1 and f"{av}:{line}:{col}: error: the avoidance controller's output unit " \
+        "is deg or rad, not 'm'" in out, out
+
+
 def test_default_world_comes_from_the_phase(tmp_path, monkeypatch):
     monkeypatch.chdir(ROOT)
     code, out = run(["tune", str(RULES / "flc1_select.fz"), "--phase", "select", "--rules",

@@ -224,11 +224,7 @@ class Controllers:
         mods = [load(d / f) for f in FILES]
         systems = [role_system(m, role) for m, role in zip(mods, ROLES)]
         ks = [m.compile(s.name) for m, s in zip(mods, systems)]
-        out = systems[0].outputs[0]  # the avoidance system's, of a file that may hold more
-        unit = out.unit or "deg"
-        if unit not in ("deg", "rad"):
-            raise FzError(_unit_diag(mods[0], out, f"the avoidance controller's output unit "
-                                                   f"is deg or rad, not {unit!r}"))
+        unit = avoid_unit(mods[0], systems[0])
         return cls(*ks, avoid_unit=unit, names=tuple(str(d / f) for f in FILES))
 
     def _bind(self):
@@ -296,6 +292,17 @@ def role_system(mod, role: str, name: Optional[str] = None):
                 f"{' | '.join(SELECT_CLASSES)}, in this order; this one gives {got}",
                 out.span, hint=f"declare `output {out.name}: {' | '.join(SELECT_CLASSES)}`")
     return s
+
+
+def avoid_unit(mod, system) -> str:
+    """The unit of the avoidance system's output ("deg" when it names none); an FzError
+    at the unit in the file when it is neither deg nor rad."""
+    out = system.outputs[0]  # the avoidance system's, of a file that may hold more
+    unit = out.unit or "deg"
+    if unit not in ("deg", "rad"):
+        raise FzError(_unit_diag(mod, out, f"the avoidance controller's output unit is deg "
+                                           f"or rad, not {unit!r}"))
+    return unit
 
 
 def _unit_diag(mod, out, message: str) -> Diagnostic:

@@ -416,7 +416,7 @@ class Problem:
 
     def __init__(self, spec: ProblemSpec):
         from ..module import load_text
-        from ..sim.scenario import ROLES, Controllers, role_system
+        from ..sim.scenario import ROLES, Controllers, avoid_unit, role_system
         from ..sim.world import parse_world
 
         self.spec = spec
@@ -452,12 +452,10 @@ class Problem:
         mods = {ph.role: self.module}
         for role, src in spec.fixed:
             mods[role] = load_text(src.text, src.path)
-        kernels = []
-        for role in ROLES:
-            s = role_system(mods[role], role, self.system if role == ph.role else None)
-            kernels.append(mods[role].compile(s.name))
-        avoid_mod = mods["avoid"]
-        unit = (avoid_mod.system(kernels[0].system).outputs[0].unit or "deg")
+        systems = [role_system(mods[role], role, self.system if role == ph.role else None)
+                   for role in ROLES]
+        unit = avoid_unit(mods["avoid"], systems[0])  # at the file's unit where it is wrong
+        kernels = [mods[role].compile(s.name) for role, s in zip(ROLES, systems)]
         names = tuple(mods[r].path for r in ROLES)
         self.controllers = Controllers(*kernels, avoid_unit=unit, names=names)
         self.kernel = kernels[ROLES.index(ph.role)]
