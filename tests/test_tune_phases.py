@@ -129,6 +129,26 @@ def test_tunable_vector_maps_into_the_full_theta(problems):
     assert [k.param_names[i] for i in p.index] == list(p.names)
 
 
+def test_a_value_the_run_left_within_rounding_noise_is_written_back_as_it_was(problems):
+    """Eq 6's crossover of two parents sharing a gene, r a + (1 - r) a, is a only up to
+    an ulp (30 -> 29.999999999999996 with this r): the written file keeps the file's
+    own number there, and a value the run moved is written as it is."""
+    from fzc.tune.run import solution_text
+
+    p = problems["select"]
+    j = p.names.index("select.dist.m_front.width")
+    a, r = p.x0[j], 0.04271540387174851
+    noisy = r * a + (1 - r) * a
+    assert a == 30.0 and noisy != a  # the noise itself
+    x = p.x0.copy()
+    x[j] = noisy
+    x[0] = p.x0[0] + 1e-6 * (p.upper[0] - p.lower[0])  # a real (small) move
+    v = p.values(x)
+    assert v["select.dist.m_front.width"] == 30.0 and v[p.names[0]] == x[0]
+    text = solution_text(p, x, None, None, {"tuned by": "test"})
+    assert "m_front = gauss(0, 30)\n" in text and "29.99999" not in text
+
+
 def test_start_values_score_like_the_simulator_says(problems):
     from fzc.sim.scenario import run_episode
 

@@ -55,6 +55,7 @@ D_MIN = 0.1  # m: the clearance that ends a phase-1 episode (eq 19)
 D_BF = 10.0  # m: the phase-1 follow distance (paper-gaps.md)
 PENALTY = 1000.0  # eq 22
 AGGREGATES = ("mean", "max")  # how a candidate's per-world objectives combine
+SNAP = 1e-12  # relative: a written value this near the file's own is the file's (values)
 
 
 @dataclass(frozen=True)
@@ -484,8 +485,18 @@ class Problem:
         return T
 
     def values(self, x) -> Dict[str, float]:
-        """One tunable vector as {full parameter name: value} (for write-back)."""
-        return {n: float(v) for n, v in zip(self.names, np.asarray(x, dtype=float))}
+        """One tunable vector as {full parameter name: value} (for write-back).
+
+        A value within rounding noise of the file's own (SNAP of the larger of its
+        magnitude and its bounds') is the file's own, so a parameter the run never
+        moved is written back as it was: eq 6's crossover of two parents that share
+        a gene gives r a + (1 - r) a, which is a only up to an ulp or two, and such
+        children breed on. The run itself (its positions, objectives and choices)
+        is untouched: only the number written changes, by those ulps."""
+        x = np.asarray(x, dtype=float)
+        scale = np.maximum(np.abs(self.x0), np.maximum(np.abs(self.lower), np.abs(self.upper)))
+        x = np.where(np.abs(x - self.x0) <= SNAP * scale, self.x0, x)
+        return {n: float(v) for n, v in zip(self.names, x)}
 
     def weighted(self, F) -> np.ndarray:
         """Eq 24's weighted sums (inf for an infeasible row)."""
