@@ -129,14 +129,19 @@ def _component(c: str):
 
 
 def _pattern_hint(pattern: str, names: List[str]) -> Optional[str]:
-    """Did you mean: the parameter names re-shaped like the pattern (its `*` kept)."""
+    """Did you mean: the parameter names re-shaped like the pattern (its globbed
+    components kept as written, or widened to `*`), else a parameter's own name; only
+    a suggestion other than the pattern itself that matches a parameter."""
     pc = pattern.split(".")
     shaped = set()
     for n in names:
         nc = n.split(".")
         if len(nc) == len(pc) and "**" not in pc:
             shaped.add(".".join(p if "*" in p else x for p, x in zip(pc, nc)))
-    return did_you_mean(pattern, shaped) or did_you_mean(pattern, names)
+            shaped.add(".".join("*" if "*" in p else x for p, x in zip(pc, nc)))
+    shaped = {s for s in shaped if s != pattern and any(match(s, n) for n in names)}
+    return did_you_mean(pattern, shaped) or did_you_mean(pattern,
+                                                         [n for n in names if n != pattern])
 
 
 def _pattern_spans(ctx: Ctx, line: ir.TuneLine) -> List[Optional[ir.Span]]:
