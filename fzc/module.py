@@ -45,11 +45,11 @@ class Module:
                                    hint="fzc: --system NAME; Python: .system(NAME)")
         s = self.file.system(name)
         if s is None:
-            names = [x.name for x in self.systems]
-            have = (f"its systems: {', '.join(names)}" if len(names) > 1 else
-                    f"its system: {names[0]}" if names else "it defines none")
-            raise FzError(Diagnostic(f"this file has no system '{name}' ({have})", self.path,
-                                     hint=did_you_mean(name, names)))
+            have = [x.name for x in self.systems]
+            its = (f"its system{'s are' if len(have) > 1 else ' is'} {', '.join(have)}"
+                   if have else "it defines none")
+            raise FzError(Diagnostic(f"this file has no system '{name}' ({its})", self.path,
+                                     hint=did_you_mean(name, have)))
         return s
 
     # ------------------------------------------------------------ parameters

@@ -190,7 +190,7 @@ def test_eval_names_the_systems_a_file_has(tmp_path, good):
     r = run("eval", str(two), "-s", "c", input="a\n1\n")
     assert r.exit_code == 1
     assert r.output.splitlines()[0] == (f"{two}: error: this file has no system 'c' (its "
-                                        "systems: s, t)")
+                                        "systems are s, t)")
     r = run("eval", str(tmp_path), input="a\n1\n")  # a folder as FILE: said with its path
     assert r.exit_code == 1 and f"{tmp_path}: error: is a directory, not a file" in r.output
     r = run("eval", str(good), "-i", str(tmp_path))

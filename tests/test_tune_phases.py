@@ -232,6 +232,35 @@ def test_a_phase_that_does_not_fit_the_rule_file_is_refused():
     assert d.hint == "this system fits --phase coordinate"
 
 
+def test_a_file_of_several_systems_names_them_and_says_how_to_pick_one(tmp_path):
+    """Two systems that both fit: both named, with --system as the hint; none that fits:
+    each system's own phase; --system with no such system: the file's systems; a file
+    with no system: said so, at its first line."""
+    flc2 = (RULES / "flc2.fz").read_text(encoding="utf-8")
+    f = tmp_path / "two.fz"
+    f.write_text(flc2 + "\n" + flc2.replace("system flc2:", "system other:"))
+    with pytest.raises(FzError) as e:
+        spec("coordinate", rules_file=f).build()
+    d = e.value.diagnostics[0]
+    assert "2 of this file's 2 systems fit it (flc2, other): name one" in d.message
+    assert d.hint == "pick one with --system NAME, e.g. --system flc2" and d.line > 0
+    with pytest.raises(FzError) as e:
+        spec("avoid", rules_file=f).build()
+    d = e.value.diagnostics[0]
+    assert "none of this file's 2 systems (flc2, other) fits it" in d.message
+    assert d.hint == "system flc2 fits --phase coordinate; system other fits --phase coordinate"
+    with pytest.raises(FzError) as e:
+        ProblemSpec.from_files("coordinate", f, WORLDS / "phase3.toml", RULES, "nosuch").build()
+    assert "has no system 'nosuch' (its systems are flc2, other)" in str(e.value)
+    empty = tmp_path / "empty.fz"
+    empty.write_text("# nothing yet\n")
+    with pytest.raises(FzError) as e:
+        spec("coordinate", rules_file=empty).build()
+    d = e.value.diagnostics[0]
+    assert d.message.startswith("this file defines no system") and d.line == 1
+    assert "0 systems" not in str(e.value)
+
+
 def test_no_tunable_parameters_is_refused(tmp_path):
     text = (RULES / "flc2.fz").read_text(encoding="utf-8")
     cut = text[: text.index("  tune\n")]

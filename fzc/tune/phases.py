@@ -350,18 +350,26 @@ def _pick_system(module, ph: Phase, name: Optional[str]):
     from ..sim.scenario import AVOID_IO, FLC2_IO, ROLES, SELECT_IO
 
     want = dict(zip(ROLES, (AVOID_IO, SELECT_IO, FLC2_IO)))[ph.role]
-    if name is not None:
-        s = module.system(name)
+    if name is not None or len(module.systems) <= 1:
+        s = module.system(name)  # the named one, or the only one (none: said at line 1)
     else:
         fits = [s for s in module.systems if _io(s) == want]
-        if len(module.systems) == 1:
-            s = module.systems[0]
-        elif len(fits) == 1:
+        if len(fits) == 1:
             s = fits[0]
         else:
-            raise FzError(Diagnostic(
-                f"phase {ph.name} tunes {ph.what}: {len(fits) or 'none'} of this file's "
-                f"{len(module.systems)} systems fit{'' if fits else 's'} it", module.path))
+            names = ", ".join(x.name for x in (fits or module.systems))
+            n = len(module.systems)
+            if fits:
+                what = f"{len(fits)} of this file's {n} systems fit it ({names}): name one"
+                hint = f"pick one with --system NAME, e.g. --system {fits[0].name}"
+            else:
+                what = f"none of this file's {n} systems ({names}) fits it"
+                other = [h.replace("this system", f"system {x.name}") for x in module.systems
+                         for h in [_hint_for(_io(x))] if h]
+                hint = ("; ".join(other) if other
+                        else "--system NAME says what a system takes and gives")
+            raise FzError(_diag(module, (fits or module.systems)[-1],
+                                f"phase {ph.name} tunes {ph.what}: {what}", hint=hint))
     got = _io(s)
     if got != want:
         raise FzError(_diag(
