@@ -633,8 +633,8 @@ def test_episode_options_are_checked():
              "--seek-clear means nothing in phase avoid (the avoidance controller runs "
              "alone there): it goes with phases select and coordinate"),
             (["--phase", "select", "--guard", "0.5", "--guard-robots"], 1,
-             "--guard-robots means nothing in phase select (its worlds have one robot): "
-             "it goes with phase coordinate"),
+             "--guard-robots is not taken in phase select: fzc tune trains the guard for "
+             "robots with FLC2 only"),
             (["--phase", "coordinate", "--guard-robots"], 1,
              "--guard-robots needs a guard to stop moves by: --guard M"),
             (["--phase", "select", "--seek-ahead", "25"], 1,

@@ -96,7 +96,10 @@ EPISODE_OPTIONS = {"give_way": ("select", "coordinate"),
                    "seek_clear": ("select", "coordinate"),
                    "seek_ahead": ("select", "coordinate"),  # with seek_clear
                    "guard": ("select", "coordinate"),  # phase avoid ends at D_min instead
-                   "guard_robots": ("coordinate",)}  # the only phase with several robots
+                   # a choice, not a limit of the episode: the robot guard trains with
+                   # FLC2, the team's phase; phase select (several robots or one) trains
+                   # with the obstacle guard alone
+                   "guard_robots": ("coordinate",)}
 
 
 def episode_options(phase_name: str, opts: Dict) -> Tuple[Tuple[str, float], ...]:
@@ -114,12 +117,18 @@ def episode_options(phase_name: str, opts: Dict) -> Tuple[Tuple[str, float], ...
             continue
         flag = "--" + name.replace("_", "-")
         if phase_name not in EPISODE_OPTIONS[name]:
-            why = ("the avoidance controller runs alone there" if phase_name == "avoid"
-                   else "its worlds have one robot" if name == "guard_robots"
-                   else "FLC2 is off there: every robot moves at v0")
             goes = EPISODE_OPTIONS[name]
+            goes = f"phase{'s' * (len(goes) > 1)} {' and '.join(goes)}"
+            if name == "guard_robots" and phase_name == "select":
+                raise FzError(f"{flag} is not taken in phase select: fzc tune trains the "
+                              "guard for robots with FLC2 only, and phase select trains the "
+                              "behaviour selector with the guard for obstacles alone "
+                              f"(--guard), on a world of one robot or several: it goes with "
+                              f"{goes}")
+            why = ("the avoidance controller runs alone there" if phase_name == "avoid"
+                   else "FLC2 is off there: every robot moves at v0")
             raise FzError(f"{flag} means nothing in phase {phase_name} ({why}): it goes "
-                          f"with phase{'s' * (len(goes) > 1)} {' and '.join(goes)}")
+                          f"with {goes}")
         out.append((name, value))
     Options(**dict(out)).numbers(1.0)  # its own checks (ranges)
     return tuple(out)
