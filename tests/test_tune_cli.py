@@ -436,6 +436,13 @@ def test_a_bad_avoidance_output_unit_says_where_as_fzc_sim_does(tuned, tmp_path)
         "is deg or rad, not 'm'" in out, out
 
 
+def test_the_help_says_the_rules_default_as_the_lookup_makes_it():
+    """rules/trained is the default only with all three files in it (else rules/)."""
+    code, out = run(["tune", "--help"])
+    assert code == 0 and "rules/trained if it has the three files" in " ".join(out.split())
+    assert "if it exists" not in out
+
+
 def test_default_world_comes_from_the_phase(tmp_path, monkeypatch):
     monkeypatch.chdir(ROOT)
     code, out = run(["tune", str(RULES / "flc1_select.fz"), "--phase", "select", "--rules",
@@ -584,7 +591,8 @@ def test_training_flc2_where_the_team_waits_warns_that_f5_says_nothing(tmp_path)
                      "d_miss = 5\napproach = \"lanes\"\nlane_hold = 9\n")
     code, out = run(args_on(w, "coordinate", tmp_path / "out.fz", iters=1))
     assert code == 0, out
-    assert f"{w}: warning: the world waits for the team" in out
+    line = w.read_text().splitlines().index("lane_hold = 9") + 1
+    assert f"{w}:{line}: warning: the world waits for the team" in out
     assert "f5 (the spread) is 0" in out
     code, out = run(args_on(w, "select", tmp_path / "sel.fz", iters=1))
     assert code == 0, out

@@ -23,8 +23,8 @@ from .world_check import APPROACHES, MAX_STEPS
 
 
 def default_rules(world_path: str) -> Path:
-    """rules/trained if it exists, else rules/ (in the current folder, else beside
-    the world's folder: worlds/ and rules/ are siblings in the repository)."""
+    """rules/trained if it has the three files, else rules/ (in the current folder,
+    else beside the world's folder: worlds/ and rules/ are siblings in the repository)."""
     from .scenario import FILES
 
     bases = [Path(), Path(world_path).resolve().parent.parent]
@@ -57,7 +57,7 @@ def _write(path: str, text) -> None:
 @click.argument("world", type=click.Path(dir_okay=False))
 @click.option("--rules", "rules_dir", type=click.Path(file_okay=False), default=None,
               help="folder with flc1_avoid.fz, flc1_select.fz, flc2.fz "
-                   "(default: rules/trained if it exists, else rules/)")
+                   "(default: rules/trained if it has the three files, else rules/)")
 @click.option("--robots", type=click.IntRange(min=1), default=None, help="use the first N starts")
 @click.option("--switch", type=click.Choice(["fuzzy", "handcoded"]), default="fuzzy",
               show_default=True, help="FLC1's behaviour selector, or Fig 8's hand-coded switch")

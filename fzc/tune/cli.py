@@ -101,6 +101,8 @@ def _check_outputs(rules_file, worlds, rdir, role, out, checkpoint, front_dir) -
 def _phase_warnings(phase: str, worlds) -> list:
     """What a training world makes of the phase: one that waits for the team
     ([scenario] lane_hold) leaves FLC2's phase nothing to learn from f5."""
+    from ..sim.toml_lines import TomlLines
+
     out = []
     if phase == "coordinate":
         for w in worlds:
@@ -109,7 +111,8 @@ def _phase_warnings(phase: str, worlds) -> list:
                     "the world waits for the team ([scenario] lane_hold): a team that all "
                     "arrives crosses the circle together whatever FLC2 does, so f5 (the "
                     "spread) is 0 and the phase chooses by f6 (the arrival time) alone",
-                    w.path, severity="warning"))
+                    w.path, TomlLines(w.text).find_key("scenario", 0, "lane_hold"),
+                    severity="warning"))
     return out
 
 
@@ -150,7 +153,7 @@ def _resume_command(rules_file, phase_name, worlds, rdir, system, cfg, out, fron
                    "worlds, or the worst world's (objective by objective)")
 @click.option("--rules", "rules_dir", type=click.Path(file_okay=False), default=None,
               help="folder with the fixed controllers flc1_avoid.fz, flc1_select.fz, "
-                   "flc2.fz (default: rules/trained if it exists, else rules/)")
+                   "flc2.fz (default: rules/trained if it has the three files, else rules/)")
 @click.option("--system", default=None, help="the system to tune (default: the file's only "
                                              "one, or the one that fits the phase)")
 @click.option("--algorithm", type=click.Choice(["mgapso", "mgapso-plain", "pso"]),
