@@ -97,8 +97,8 @@ signal.signal(signal.SIGINT, signal.default_int_handler)
 STOP = int(sys.argv[1])
 from fzc.tune import checkpoint
 _save = checkpoint.save
-def save(path, fp, state):
-    _save(path, fp, state)
+def save(path, fp, state, *more):
+    _save(path, fp, state, *more)
     print("saved", state["iteration"], flush=True)
     if state["iteration"] == STOP:  # hold here until the test's signal arrives
         time.sleep(120)

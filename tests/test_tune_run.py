@@ -96,8 +96,9 @@ def test_checkpoint_of_another_run_is_refused(tmp_path):
     p = tmp_path / "c.json"
     ckpt.save(p, "aaa", {"x": 1})
     assert ckpt.load(p, "aaa") == {"x": 1}
-    with pytest.raises(FzError, match="different run"):
-        ckpt.load(p, "bbb")
+    with pytest.raises(FzError, match="different run") as e:  # no parts: what may differ
+        ckpt.load(p, "bbb", lambda then: [] if then is None else ["?"])
+    assert "rule files, worlds, aggregate" in e.value.diagnostics[0].message
     p.write_text("{not json", encoding="utf-8")
     with pytest.raises(FzError, match="not a checkpoint"):
         ckpt.load(p, "aaa")
@@ -127,12 +128,16 @@ def test_resumed_run_equals_uninterrupted(problem, tmp_path, algorithm):
 def test_resume_refuses_a_different_seed_or_algorithm(problem, tmp_path):
     c = str(tmp_path / "c.json")
     tune(problem, RunConfig("mgapso-plain", pop=4, iters=1, seed=1), checkpoint=c)
-    with pytest.raises(FzError, match="different run"):
+    # the refusal says what differs, and only that
+    with pytest.raises(FzError) as e:
         tune(problem, RunConfig("mgapso-plain", pop=4, iters=2, seed=2), checkpoint=c,
              resume=True)
-    with pytest.raises(FzError, match="different run"):
+    assert e.value.diagnostics[0].message.endswith("different run: --seed is 2 here, 1 in "
+                                                   "that run")
+    with pytest.raises(FzError, match="different run: --algorithm is mgapso here, "
+                                      "mgapso-plain in that run\n"):
         tune(problem, RunConfig("mgapso", pop=4, iters=2, seed=1), checkpoint=c, resume=True)
-    with pytest.raises(FzError, match="different run"):
+    with pytest.raises(FzError, match="different run: --pop is 6 here, 4 in that run"):
         tune(problem, RunConfig("mgapso-plain", pop=6, iters=2, seed=1), checkpoint=c,
              resume=True)
 
@@ -268,11 +273,20 @@ def test_resume_refuses_another_world_list(two_worlds, tmp_path):
     both = _select(two_worlds)
     tune(both, cfg, checkpoint=c)
     more = RunConfig("mgapso-plain", pop=4, iters=2, seed=1)
-    for other in (_select(two_worlds[:1]), _select(two_worlds[::-1]),
-                  _select(two_worlds, aggregate="max"), _select(two_worlds + two_worlds[1:])):
+    for other, why in ((_select(two_worlds[:1]), "the worlds differ (1 here, 2 in that run)"),
+                       (_select(two_worlds[::-1]), "the worlds are in another order"),
+                       (_select(two_worlds, aggregate="max"),
+                        "the aggregate over the worlds is max here, mean in that run"),
+                       (_select(two_worlds + two_worlds[1:]),
+                        "the worlds differ (3 here, 2 in that run)")):
         with pytest.raises(FzError, match="different run") as e:
             tune(other, more, checkpoint=c, resume=True)
-        assert "worlds" in e.value.diagnostics[0].message
+        assert e.value.diagnostics[0].message.endswith(f"different run: {why}")
+    edited = two_worlds[1].parent / "edited.toml"
+    edited.write_text(two_worlds[1].read_text() + "# edited\n")
+    with pytest.raises(FzError) as e:
+        tune(_select([two_worlds[0], edited]), more, checkpoint=c, resume=True)
+    assert e.value.diagnostics[0].message.endswith(f"different run: the world {edited} differs")
     r = tune(_select(two_worlds), more, checkpoint=c, resume=True)  # the same list resumes
     assert r.resumed_from == 1 and r.iteration == 2
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import base64
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable, List, Optional
 
 import numpy as np
 
@@ -82,26 +82,32 @@ def decode(x: Any) -> Any:
     return x
 
 
-def dumps(fingerprint: str, state: dict) -> str:
+def dumps(fingerprint: str, state: dict, parts: Optional[dict] = None) -> str:
     doc = {"format": FORMAT, "version": VERSION, "fingerprint": fingerprint,
            "state": encode(state)}
+    if parts is not None:  # what the fingerprint is made of, to say what differs
+        doc["parts"] = parts
     return json.dumps(doc, separators=(",", ":")) + "\n"
 
 
-def save(path, fingerprint: str, state: dict) -> None:
+def save(path, fingerprint: str, state: dict, parts: Optional[dict] = None) -> None:
     """Write atomically: a reader (or a resume after SIGKILL) sees the old file or
-    the new one, never half of one."""
+    the new one, never half of one. parts: plain JSON beside the fingerprint (the
+    inputs it hashes, part by part), for `load`'s `explain`."""
     from ..cliutil import write_atomic
 
-    text = dumps(fingerprint, state)
+    text = dumps(fingerprint, state, parts)
     try:
         write_atomic(Path(path), text)
     except OSError as e:
         raise FzError(Diagnostic(f"cannot write the checkpoint: {e.strerror or e}", str(path)))
 
 
-def load(path, fingerprint: str) -> dict:
-    """The state saved at `path`, if it belongs to the run with this fingerprint."""
+def load(path, fingerprint: str,
+         explain: Optional[Callable[[object], List[str]]] = None) -> dict:
+    """The state saved at `path`, if it belongs to the run with this fingerprint.
+    explain(saved parts or None) -> what differs, said in the refusal (empty: the
+    generic list of what the fingerprint holds)."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -123,9 +129,12 @@ def load(path, fingerprint: str) -> dict:
         raise FzError(Diagnostic(f"checkpoint version {doc.get('version')!r}; this fzc reads "
                                  f"version {VERSION}", str(path)))
     if doc.get("fingerprint") != fingerprint:
+        why = explain(doc.get("parts")) if explain is not None else []
         raise FzError(Diagnostic(
-            "this checkpoint belongs to a different run (rule files, worlds, aggregate, phase, "
-            "system, episode options, algorithm, population or seed differ)", str(path),
+            "this checkpoint belongs to a different run"
+            + (": " + "; ".join(why) if why else
+               " (rule files, worlds, aggregate, phase, system, episode options, algorithm, "
+               "population or seed differ)"), str(path),
             hint="resume with the same arguments as the run that wrote it, or start afresh "
                  "without --resume"))
     if "state" not in doc:

@@ -111,6 +111,82 @@ def make_algorithm(name: str, problem, pop: int, rng: np.random.Generator) -> Al
     raise FzError(f"--algorithm is one of {', '.join(ALGORITHMS)}, not {name!r}")
 
 
+def run_parts(problem, cfg: RunConfig, settings=None) -> Dict:
+    """What the fingerprint depends on, part by part: texts as short hashes, never
+    paths (a moved folder is the same run). The checkpoint keeps it beside the
+    fingerprint, so a refused --resume can say which input differs."""
+    from .phases import D_BF, D_MIN, PENALTY
+
+    spec = problem.spec
+
+    def h(text: str) -> str:
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+
+    return {"format": FORMAT, "phase": spec.phase, "system": spec.system,
+            "tuned": h(spec.tuned.text), "fixed": {r: h(src.text) for r, src in spec.fixed},
+            "worlds": [h(w.text) for w in spec.worlds],
+            "aggregate": spec.aggregate if len(spec.worlds) > 1 else None,
+            "episode": {k: v for k, v in spec.episode}, "algorithm": cfg.algorithm,
+            "pop": cfg.pop, "seed": cfg.seed,
+            "settings": h(json.dumps(settings.to_dict() if hasattr(settings, "to_dict")
+                                     else repr(settings), sort_keys=True, default=repr)),
+            "constants": [D_MIN, D_BF, PENALTY]}
+
+
+def differences(problem, now: Dict, then) -> List[str]:
+    """What differs between this run's parts and a checkpoint's (named by this run's
+    files); empty when the checkpoint has none (written before they were kept) or
+    nothing recorded tells the two apart."""
+    if not isinstance(then, dict):
+        return []
+    spec = problem.spec
+    out = []
+
+    def value(key, flag):
+        if then.get(key) != now[key]:
+            out.append(f"{flag} is {now[key]} here, {then.get(key)} in that run")
+
+    value("phase", "--phase")
+    if then.get("system") != now["system"]:
+        out.append(f"the system tuned differs (--system {now['system'] or '(none)'} here)")
+    if then.get("tuned") != now["tuned"]:
+        out.append(f"the rule file {spec.tuned.path} differs")
+    fixed = then.get("fixed") if isinstance(then.get("fixed"), dict) else {}
+    for role, src in spec.fixed:
+        if fixed.get(role) != now["fixed"][role]:
+            out.append(f"the fixed {role} controller {src.path} differs")
+    worlds = then.get("worlds") if isinstance(then.get("worlds"), list) else []
+    if len(worlds) != len(now["worlds"]):
+        out.append(f"the worlds differ ({len(now['worlds'])} here, {len(worlds)} in that run)")
+    elif sorted(map(str, worlds)) == sorted(now["worlds"]) and worlds != now["worlds"]:
+        out.append("the worlds are in another order")
+    else:
+        out += [f"the world {w.path} differs" for w, a, b in
+                zip(spec.worlds, now["worlds"], worlds) if a != b]
+    if then.get("aggregate") != now["aggregate"] and len(worlds) == len(now["worlds"]):
+        out.append(f"the aggregate over the worlds is {now['aggregate']} here, "
+                   f"{then.get('aggregate')} in that run")
+    if then.get("episode") != now["episode"]:
+        def say(ep):
+            if not isinstance(ep, dict) or not ep:
+                return "none"
+            return ", ".join(f"--{k.replace('_', '-')}" + ("" if isinstance(v, bool) else
+                                                          f" {v:g}" if isinstance(v, float)
+                                                          else f" {v}")
+                             for k, v in sorted(ep.items()))
+        out.append(f"the episode options differ ({say(now['episode'])} here, "
+                   f"{say(then.get('episode'))} in that run)")
+    value("algorithm", "--algorithm")
+    value("pop", "--pop")
+    value("seed", "--seed")
+    for key, what in (("settings", "the algorithm's settings"),
+                      ("format", "the checkpoint's format (another fzc version)"),
+                      ("constants", "the phases' constants (another fzc version)")):
+        if then.get(key) != now[key]:
+            out.append(f"{what} differ" + "s" * (key == "format"))
+    return out
+
+
 def fingerprint(problem, cfg: RunConfig, settings=None) -> str:
     """The identity of a run: what its results depend on (not the iterations)."""
     s = settings.to_dict() if hasattr(settings, "to_dict") else repr(settings)
@@ -222,7 +298,8 @@ def tune(problem, cfg: RunConfig, evaluate: Optional[Callable] = None,
     if resume:
         if checkpoint is None:
             raise FzError("--resume needs a checkpoint file")
-        state = ckpt.load(checkpoint, fp)
+        parts = run_parts(problem, cfg, alg.settings)
+        state = ckpt.load(checkpoint, fp, lambda then: differences(problem, parts, then))
         try:
             if not isinstance(state, dict):
                 raise ValueError("its state is not a table")
@@ -251,11 +328,12 @@ def tune(problem, cfg: RunConfig, evaluate: Optional[Callable] = None,
         done = 0
 
     saved = [done]
+    parts = run_parts(problem, cfg, alg.settings)
 
     def save(i):
         if checkpoint is not None:
             ckpt.save(checkpoint, fp, {"iteration": i, "algorithm": opt.state_dict(),
-                                       "history": history})
+                                       "history": history}, parts)
         saved[0] = i
 
     timing = {"ask": 0.0, "fitness": 0.0, "tell": 0.0, "front": 0.0, "checkpoint": 0.0}
