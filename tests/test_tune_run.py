@@ -191,6 +191,36 @@ def test_ctrl_c_raises_interrupted_with_the_last_saved_iteration(problem, tmp_pa
     assert r.F.tobytes() == ref.F.tobytes() and r.history == ref.history
 
 
+def test_a_shorter_front_removes_only_the_solutions_an_earlier_front_csv_lists(problem,
+                                                                             tmp_path):
+    """--front DIR again with a shorter front: the earlier run's extra solution files
+    go (its front.csv lists them); a file of the user's named like one (solution-999.fz)
+    stays, and so does everything in a folder whose front.csv fzc did not write."""
+    from dataclasses import replace
+
+    cfg = RunConfig("mgapso-plain", pop=4, iters=1, seed=5)
+    r = tune(problem, cfg)
+
+    def front(k):
+        return replace(r, X=np.repeat(r.X[:1], k, 0), F=np.repeat(r.F[:1], k, 0),
+                       labels=np.repeat(r.labels[:1], k, 0), chosen=0)
+
+    d = tmp_path / "front"
+    write_outputs(problem, front(3), cfg, str(tmp_path / "out.fz"), front_dir=str(d))
+    assert (d / "solution-002.fz").is_file()
+    (d / "solution-999.fz").write_text("mine\n")
+    write_outputs(problem, front(1), cfg, str(tmp_path / "out.fz"), front_dir=str(d))
+    names = sorted(p.name for p in d.iterdir())
+    assert names == ["front.csv", "front.png", "solution-000.fz", "solution-999.fz"], names
+    assert (d / "solution-999.fz").read_text() == "mine\n"
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "front.csv").write_text("a,b\n1,solution-001.fz\n")
+    (mine / "solution-001.fz").write_text("mine\n")
+    write_outputs(problem, front(1), cfg, str(tmp_path / "out.fz"), front_dir=str(mine))
+    assert (mine / "solution-001.fz").read_text() == "mine\n"
+
+
 def test_outputs_are_deterministic_and_carry_no_paths(problem, tmp_path):
     cfg = RunConfig("mgapso", pop=4, iters=2, seed=5)
     outs = []

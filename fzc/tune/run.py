@@ -28,6 +28,7 @@ import csv
 import hashlib
 import io
 import json
+import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -552,6 +553,23 @@ def _drawing(problem, F, chosen: int, path: str, title: str) -> None:
             raise KeyboardInterrupt
 
 
+_SOLUTION = re.compile(r"solution-[0-9]{3,}\.fz")
+
+
+def _earlier_front(d: Path) -> set:
+    """The solution files an earlier run wrote into front folder d, as its front.csv
+    lists them: only those are removed when the new front is shorter, never a file
+    of the folder that no front.csv of fzc tune names (whatever its name)."""
+    try:
+        rows = list(csv.reader(io.StringIO((d / "front.csv").read_text(encoding="utf-8"))))
+    except (OSError, UnicodeDecodeError, csv.Error):
+        return set()
+    if not rows or len(rows[0]) < 5 or rows[0][:1] != ["index"] \
+            or rows[0][-3:] != ["weighted", "chosen", "file"]:
+        return set()  # not a front.csv fzc tune wrote
+    return {r[-1] for r in rows[1:] if r and _SOLUTION.fullmatch(r[-1])}
+
+
 def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
                   front_dir: Optional[str] = None) -> Written:
     """The chosen solution (out), the history CSV beside it, and with front_dir
@@ -574,12 +592,11 @@ def write_outputs(problem, result: RunResult, cfg: RunConfig, out: str,
         except OSError as e:
             raise FzError(Diagnostic(f"cannot create the folder: {e.strerror or e}", str(d)))
         names = [f"solution-{j:03d}.fz" for j in range(len(result.F))]
-        for old in sorted(d.glob("solution-[0-9][0-9][0-9]*.fz")):  # an earlier, longer front
-            if old.name not in names:
-                try:
-                    old.unlink()
-                except OSError:
-                    pass
+        for old in sorted(_earlier_front(d) - set(names)):  # an earlier, longer front's
+            try:
+                (d / old).unlink()
+            except OSError:
+                pass
         for j, name in enumerate(names):
             Lj = result.labels[j] if result.labels is not None and len(result.labels) else None
             t = solution_text(problem, result.X[j], Lj, result.merger,
