@@ -213,6 +213,29 @@ def test_an_empty_path_option_is_an_error_not_absent(good, tmp_path, monkeypatch
     assert sorted(os.listdir(tmp_path)) == ["good.fz"]
 
 
+@pytest.mark.parametrize("args, option", [
+    (["tune", "FLC2", "--phase", "coordinate", "--out", ""], "--out"),
+    (["tune", "FLC2", "--phase", "coordinate", "--checkpoint", ""], "--checkpoint"),
+    (["tune", "FLC2", "--phase", "coordinate", "--front", ""], "--front"),
+    (["tune", "FLC2", "--phase", "coordinate", "--world", ""], "--world"),
+    (["tune", "FLC2", "--phase", "coordinate", "--rules", ""], "--rules"),
+    (["sim", "WORLD", "--json", ""], "--json"),
+    (["sim", "WORLD", "--plot", ""], "--plot"),
+    (["sim", "WORLD", "--rules", ""], "--rules"),
+    (["plot", "FLC2", "-o", ""], "-o")])
+def test_an_empty_path_is_refused_by_tune_sim_and_plot_too(args, option, tmp_path, monkeypatch):
+    """`fzc plot F -o ''` wrote F.png; tune's and sim's '' options were 'not given'."""
+    flc2 = tmp_path / "flc2.fz"
+    shutil.copy(RULES / "flc2.fz", flc2)
+    world = RULES.parent / "worlds" / "test_a.toml"
+    monkeypatch.chdir(tmp_path)
+    args = [str(flc2) if a == "FLC2" else str(world) if a == "WORLD" else a for a in args]
+    r = run(*args)
+    assert r.exit_code == 1
+    assert f"error: {option} '': an empty path names no file or folder" in r.output
+    assert sorted(os.listdir(tmp_path)) == ["flc2.fz"]
+
+
 def test_compile_dash_output_is_standard_output(good, tmp_path, monkeypatch):
     """`-o -` prints the kernel module (a text, as --json - prints JSON); it never makes a
     file named '-'. With --emit-source both would go to standard output: refused."""

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import click
 
-from ..cliutil import (FiniteFloatRange, check_writes, echo_diags, guarded, refuse_overwrite,
-                       write_atomic)
+from ..cliutil import (FiniteFloatRange, check_writes, echo_diags, guarded, refuse_empty,
+                       refuse_overwrite, write_atomic)
 from ..errors import Diagnostic, FzError
 from .stack import AHEAD, CLEAR, DEFAULT_STACK, ESCAPE, GUARD, HOLD, OPTIONS, SLOW, STACKS
 from .stack import apply as apply_stack
@@ -127,6 +127,8 @@ def sim(world, rules_dir, robots, switch, no_coordination, json_out, plot_out, s
     from .scenario import FILES, Controllers, Options, run_episode
     from .world import load_world
 
+    for path, option in ((json_out, "--json"), (plot_out, "--plot"), (rules_dir, "--rules")):
+        refuse_empty(path, option)  # '' names no file: not "not given"
     if world == "-":  # the world from standard input, its errors at <stdin>:LINE
         from ..cliutil import read_text
         from .world import parse_world
@@ -200,6 +202,7 @@ def plot(file, output):
     from ..module import load
     from ..plot import plot_memberships
 
+    refuse_empty(output, "-o")
     m = load(file)
     out = output or str(Path(file).with_suffix(".png"))
     refuse_overwrite(out, [file])

@@ -24,7 +24,7 @@ from typing import Optional
 
 import click
 
-from ..cliutil import FiniteFloatRange, echo_diags, guarded, same_file
+from ..cliutil import FiniteFloatRange, echo_diags, guarded, refuse_empty, same_file
 from ..errors import Diagnostic, FzError
 
 MAX_POP = 100_000  # as fzc/tune/run.py (not imported here: it pulls in numpy)
@@ -268,6 +268,9 @@ def _tune(stage, rules_file, phase_name, worlds, aggregate, rules_dir, system, a
         from .dist import check_address
 
         check_address(scheduler)  # before the problem is built: a bad address fails fast
+    for path, option in ((out, "--out"), (checkpoint, "--checkpoint"), (front_dir, "--front"),
+                         (rules_dir, "--rules"), *((w, "--world") for w in worlds)):
+        refuse_empty(path, option)  # '' names no file: not "not given"
     if not Path(rules_file).exists():
         raise FzError(Diagnostic("rule file not found", rules_file))
     cfg = RunConfig(algorithm=algorithm, pop=pop, iters=ph.iters if iters is None else iters,
