@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 import signal
+import time
 
 import numpy as np
 import pytest
@@ -141,3 +142,22 @@ def test_fzc_tune_with_a_scheduler_writes_the_same_bytes(client, tmp_path):
         assert r.exit_code == 0, r.output
         files[k] = {p.name: p.read_bytes() for p in sorted(d.iterdir())}
     assert files["local"] == files["dask"] and len(files["local"]) == 3
+
+
+def test_a_cluster_left_without_workers_stops_the_run_with_a_clear_error(spec):
+    """With every worker gone, each chunk waited out its timeout twice and the
+    population scored infeasible, without a word (the run seemed to stall)."""
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                       dashboard_address=None, silence_logs=40)
+    c = distributed.Client(cluster, set_as_default=False)
+    try:
+        ev = DaskEvaluator(spec, client=c, worker_wait=1)
+        cluster.scale(0)
+        deadline = time.monotonic() + 30
+        while c.scheduler_info().get("workers") and time.monotonic() < deadline:
+            time.sleep(0.1)
+        with pytest.raises(FzError, match=r"has no workers \(none joined in 1 s\).*--resume"):
+            ev(np.zeros((2, 3)))  # refused before any row is looked at
+    finally:
+        c.close()
+        cluster.close()

@@ -24,7 +24,9 @@ which evaluations complete.
   problem once and keeps it (`_PROBLEMS`, keyed by the spec's hash). dask
   itself resubmits the tasks of a worker that died; a chunk whose task still
   fails (or runs past `timeout` seconds) is submitted once more, and scored
-  infeasible (inf) if that fails too.
+  infeasible (inf) if that fails too. A cluster left with no worker (none
+  joins within `worker_wait` seconds) stops the run with an error: the
+  checkpoint holds it, and --resume goes on once workers are back.
 """
 
 from __future__ import annotations
@@ -137,7 +139,7 @@ class DaskEvaluator:
 
     def __init__(self, spec, address: Optional[str] = None, client=None,
                  chunks: Optional[int] = None, timeout: Optional[float] = 600.0,
-                 connect_timeout: float = 20.0):
+                 connect_timeout: float = 20.0, worker_wait: float = 60.0):
         distributed = _need_distributed() if client is not None else check_address(address)
         self.spec = spec
         self.timeout = timeout
@@ -150,12 +152,30 @@ class DaskEvaluator:
             except (OSError, TimeoutError, ValueError) as e:
                 raise FzError(f"--scheduler {address}: cannot connect ({e})") from None
         self.client = client
+        self.worker_wait = worker_wait
         n = len(client.scheduler_info().get("workers", {}))
         self.chunks = max(1, chunks or n or 1)
         self.failures = 0
 
     def _submit(self, Xc):
         return self.client.submit(evaluate_chunk, self.spec, Xc, pure=False)
+
+    def _need_workers(self) -> None:
+        """An FzError where the cluster has no worker, and none joins within
+        `worker_wait` seconds: its tasks would wait out their timeouts and the whole
+        population would score infeasible, without a word. The run's checkpoint
+        holds every finished iteration."""
+        try:
+            if self.client.scheduler_info().get("workers"):
+                return
+            self.client.wait_for_workers(1, timeout=self.worker_wait)
+            return
+        except Exception:
+            pass
+        where = self.address or self.client.scheduler.address
+        raise FzError(f"the dask cluster at {where} has no workers (none joined in "
+                      f"{self.worker_wait:g} s): start some (dask worker {where}), then "
+                      f"run the same command with --resume")
 
     def _result(self, fut):
         try:
@@ -173,11 +193,13 @@ class DaskEvaluator:
         X = np.asarray(X, dtype=float)
         parts = [p for p in np.array_split(np.arange(X.shape[0]), min(self.chunks, max(1, len(X))))
                  if len(p)]
+        self._need_workers()
         futs = [self._submit(X[p]) for p in parts]
         F = np.full((X.shape[0], len(self.spec_objectives())), np.inf)
         for p, fut in zip(parts, futs):
             r = self._result(fut)
             if r is None:  # a second chance: resubmitted as a new task
+                self._need_workers()
                 r = self._result(self._submit(X[p]))
             if r is None or r.shape != (len(p), F.shape[1]):
                 self.failures += len(p)
