@@ -31,6 +31,7 @@ class Slot:
     role: str  # position | width | shape | value | coef | weight
     owner: str  # the variable (or domain) the number belongs to
     range: Optional[Tuple[float, float]]  # the owner's range, if it has one
+    kind: str = ""  # the term kind it is a parameter of ("" for rule numbers)
 
 
 @dataclass(frozen=True)
@@ -82,7 +83,7 @@ def slots(system: ir.System) -> List[Slot]:
                 names = kind.param_names(len(t.args))
                 roles = kind.param_roles(len(t.args))
             for pname, role, num in zip(names, roles, t.args):
-                out.append(Slot(f"{owner}.{t.name}.{pname}", num, role, owner, rng))
+                out.append(Slot(f"{owner}.{t.name}.{pname}", num, role, owner, rng, t.kind))
 
     labels = {id(r): lab for r, lab in rule_labels(system)}
     out_ranges = {o.name: _range(o.range) for o in system.outputs}
@@ -122,6 +123,20 @@ def slots(system: ir.System) -> List[Slot]:
             for r in item.rules:
                 add_rule(r)
     return out
+
+
+# term kinds whose parameters are points in order (left <= top <= right, start <= end):
+# out of order, the set is not the one its name says (an empty or broken triangle)
+ORDERED_KINDS = frozenset({"triangle", "trapezoid", "pishape", "rectangle", "semiellipse"})
+
+
+def ordered_groups(system: ir.System) -> List[Tuple[str, ...]]:
+    """The local parameter names of each term of an ORDERED_KINDS kind, in order."""
+    groups: Dict[str, List[str]] = {}
+    for sl in slots(system):
+        if sl.kind in ORDERED_KINDS:
+            groups.setdefault(sl.name.rsplit(".", 1)[0], []).append(sl.name)
+    return [tuple(g) for g in groups.values()]
 
 
 def names(system: ir.System) -> List[Slot]:

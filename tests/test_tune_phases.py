@@ -450,3 +450,54 @@ def test_a_bad_world_in_the_list_is_refused_naming_it(tmp_path, small_world):
     with pytest.raises(FzError, match="--aggregate is one of"):
         phases.problem("select", RULES / "flc1_select.fz", [WORLDS / "phase2.toml"], RULES,
                        aggregate="min")
+
+
+TRIANGLES = """\
+system flc2: tsk 0
+  input D1 in [0, 500] m
+    near = triangle(0, 0, 250)
+    far = triangle(250, 500, 500)
+  input Dn in [0, 500] m
+    near = triangle(0, 0, 250)
+    far = trapezoid(200, 300, 500, 500)
+  input v1 in [0.5, 1.5] m/s
+    low = triangle(0.5, 0.5, 1.5)
+  input vn in [0.5, 1.5] m/s
+    low = triangle(0.5, 0.5, 1.5)
+  input dD in [0, 500] m
+    small = rectangle(0, 100)
+  output alpha1 in [0.5, 1.5]
+  output alphan in [0.5, 1.5]
+  rule: if D1 is near and Dn is near then alpha1 = 1, alphan = 1
+  rule: if D1 is far and Dn is far and v1 is low and vn is low and dD is small then alpha1 = 1.2, alphan = 0.8
+  tune
+    D1.*.* in range
+    Dn.far.top_left in [100, 400]
+    dD.small.* in range
+"""
+
+
+def test_a_triangles_vertices_are_evaluated_and_written_in_order(tmp_path):
+    """Every parameter moves on its own, so a run wrote triangle(1.499, 0.61, 1.05)
+    (no set at all) into a rule file; the vertices of triangles, trapezoids and
+    rectangles are now scored and written in order, fixed vertices kept."""
+    from fzc.tune.run import solution_text
+
+    f = tmp_path / "flc2.fz"
+    f.write_text(TRIANGLES)
+    p = spec("coordinate", rules_file=f).build()
+    x = p.x0.copy()
+    at = {n.split(".", 1)[1]: i for i, n in enumerate(p.names)}
+    x[at["D1.near.left"]], x[at["D1.near.top"]], x[at["D1.near.right"]] = 400, 10, 200
+    x[at["Dn.far.top_left"]] = 100  # below the fixed left vertex 200: held at it
+    x[at["dD.small.start"]], x[at["dD.small.end"]] = 300, 50
+    T = p.thetas(x[None, :])[0]
+    v = p.values(x)
+    theta = dict(zip(p.kernel.param_names, T))
+    assert [theta[f"flc2.D1.near.{k}"] for k in ("left", "top", "right")] == [10, 200, 400]
+    assert [v[f"flc2.D1.near.{k}"] for k in ("left", "top", "right")] == [10, 200, 400]
+    assert theta["flc2.Dn.far.left"] == 200 and v["flc2.Dn.far.top_left"] == 200
+    assert (v["flc2.dD.small.start"], v["flc2.dD.small.end"]) == (50, 300)
+    text = solution_text(p, x, None, None, {"tuned by": "test"})
+    assert "near = triangle(10, 200, 400)" in text and "small = rectangle(50, 300)" in text
+    assert np.array_equal(p.thetas(p.x0[None, :])[0], p.kernel.theta)  # in order: as is

@@ -50,6 +50,7 @@ from typing import Dict, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ..errors import Diagnostic, FzError
+from ..params import ordered_groups
 
 D_MIN = 0.1  # m: the clearance that ends a phase-1 episode (eq 19)
 D_BF = 10.0  # m: the phase-1 follow distance (paper-gaps.md)
@@ -480,6 +481,12 @@ class Problem:
         index = {n: i for i, n in enumerate(self.kernel.param_names)}
         self.index = np.array([index[n] for n in self.names], dtype=np.int64)
         self.theta0 = self.kernel.theta
+        tuned = set(self.names)
+        self.ordered = tuple(  # (kernel indices in vertex order, which of them are tuned)
+            (np.array([index[f"{self.system}.{n}"] for n in g], dtype=np.int64),
+             np.array([f"{self.system}.{n}" in tuned for n in g]))
+            for g in ordered_groups(sysir)
+            if any(f"{self.system}.{n}" in tuned for n in g))
         self.worlds = tuple(_fit_world(ph, src, parse_world(src.text, src.path))
                             for src in spec.worlds)
         self.world = self.worlds[0]
@@ -499,6 +506,26 @@ class Problem:
             raise FzError(f"expected a (P, {len(self.names)}) population, got shape {X.shape}")
         T = np.tile(self.theta0, (X.shape[0], 1))
         T[:, self.index] = X
+        return self._in_order(T)
+
+    def _in_order(self, T: np.ndarray) -> np.ndarray:
+        """The vertices of each triangle, trapezoid, pishape, rectangle and semiellipse
+        put in order (params.ORDERED_KINDS), in place: the tuned ones sorted among
+        their own slots, then each tuned one held between its fixed neighbours. Every
+        parameter moves on its own in the search, so a candidate may hold
+        triangle(1.5, 0.6, 1.05), which is not a triangle; the candidate is scored,
+        and written back, as the set its numbers span. The positions the algorithm
+        keeps are its own: only what is evaluated and written is ordered."""
+        for idx, tuned in self.ordered:
+            V = T[:, idx]
+            V[:, tuned] = np.sort(V[:, tuned], axis=1)
+            for i in range(1, len(idx)):
+                if tuned[i]:
+                    V[:, i] = np.maximum(V[:, i], V[:, i - 1])
+            for i in range(len(idx) - 2, -1, -1):
+                if tuned[i]:
+                    V[:, i] = np.minimum(V[:, i], V[:, i + 1])
+            T[:, idx] = V
         return T
 
     def values(self, x) -> Dict[str, float]:
@@ -513,6 +540,10 @@ class Problem:
         x = np.asarray(x, dtype=float)
         scale = np.maximum(np.abs(self.x0), np.maximum(np.abs(self.lower), np.abs(self.upper)))
         x = np.where(np.abs(x - self.x0) <= SNAP * scale, self.x0, x)
+        if self.ordered:  # written as evaluated: the vertices in order (_in_order)
+            T = self.theta0[None, :].copy()
+            T[0, self.index] = x
+            x = self._in_order(T)[0, self.index]
         return {n: float(v) for n, v in zip(self.names, x)}
 
     def weighted(self, F) -> np.ndarray:
