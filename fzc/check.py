@@ -940,3 +940,14 @@ def _check_term(ctx: Ctx, scope: Scope, t: ir.Term, where: str) -> None:
                       "term", h.span)
         elif not (math.isfinite(h.value) and h.value >= 0):
             ctx.error(f"a term's height is a finite number >= 0, not {fmt(h)}", h.span)
+    if t.kind in term_kinds.ORDERED:
+        names = k.param_names(n)
+        for i in range(n - 1):
+            a, b = t.args[i], t.args[i + 1]
+            if a.value > b.value and math.isfinite(a.value) and math.isfinite(b.value):
+                # (an infinite point is fuzzylite's arithmetic, allowed above)
+                ctx.warn(f"the points of '{t.kind}' are out of order: {names[i]} {fmt(a)} "
+                         f"lies past {names[i + 1]} {fmt(b)}", b.span,
+                         hint=f"{t.kind}({', '.join(names)}) takes them in order; out of "
+                              f"order the set is not a {t.kind}")
+                break

@@ -125,16 +125,12 @@ def slots(system: ir.System) -> List[Slot]:
     return out
 
 
-# term kinds whose parameters are points in order (left <= top <= right, start <= end):
-# out of order, the set is not the one its name says (an empty or broken triangle)
-ORDERED_KINDS = frozenset({"triangle", "trapezoid", "pishape", "rectangle", "semiellipse"})
-
-
 def ordered_groups(system: ir.System) -> List[Tuple[str, ...]]:
-    """The local parameter names of each term of an ORDERED_KINDS kind, in order."""
+    """The local parameter names of each term of a kind whose points are in order
+    (terms.ORDERED), in order."""
     groups: Dict[str, List[str]] = {}
     for sl in slots(system):
-        if sl.kind in ORDERED_KINDS:
+        if sl.kind in term_kinds.ORDERED:
             groups.setdefault(sl.name.rsplit(".", 1)[0], []).append(sl.name)
     return [tuple(g) for g in groups.values()]
 

@@ -118,6 +118,10 @@ KINDS: Dict[str, TermKind] = {k.name: k for k in _KINDS}
 # kinds usable only as TSK output terms (they are not membership functions)
 OUTPUT_ONLY = {"constant", "linear"}
 
+# kinds whose parameters are points in order (left <= top <= right, start <= end):
+# out of order, the set is not the one its name says (an empty or broken triangle)
+ORDERED = frozenset({"triangle", "trapezoid", "pishape", "rectangle", "semiellipse"})
+
 # fuzzylite's open shoulders: kind -> {index: the sign (0: either)}; the formulas
 # below give the limit there (1 on that whole side). Any other parameter of a
 # membership function may be infinite too (infinite_ok), with fuzzylite's values.

@@ -510,7 +510,7 @@ class Problem:
 
     def _in_order(self, T: np.ndarray) -> np.ndarray:
         """The vertices of each triangle, trapezoid, pishape, rectangle and semiellipse
-        put in order (params.ORDERED_KINDS), in place: the tuned ones sorted among
+        put in order (terms.ORDERED), in place: the tuned ones sorted among
         their own slots, then each tuned one held between its fixed neighbours. Every
         parameter moves on its own in the search, so a candidate may hold
         triangle(1.5, 0.6, 1.05), which is not a triangle; the candidate is scored,
