@@ -528,7 +528,7 @@ def test_cli_refuses_an_out_that_cannot_be_a_folder(tmp_path):
     for out, msg in ((os.devnull, f"{os.devnull}: error: --out names a file, not a folder"),
                      (str(f / "sub"), f"{f / 'sub'}: error: --out: {f} is a file, not a "
                                       "folder"),
-                     ("", "error: --out '': an empty path names no folder")):
+                     ("", "error: --out '': an empty path names no file or folder")):
         r = CliRunner().invoke(repro, ["--quick", "--out", out])
         assert r.exit_code == 1, r.output
         assert msg in r.output and "internal error" not in r.output

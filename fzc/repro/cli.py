@@ -24,7 +24,7 @@ import sys
 
 import click
 
-from ..cliutil import guarded
+from ..cliutil import guarded, refuse_empty
 from ..errors import FzError
 
 
@@ -58,8 +58,7 @@ def repro(runs, quick, out, seed, source, worlds, workers, retrain, quiet):
     from .pipeline import Layout, reproduce
     from .train import FILES, FULL, QUICK
 
-    if out == "":
-        raise FzError("--out '': an empty path names no folder")
+    refuse_empty(out, "--out")
     runs = (1 if quick else 10) if runs is None else runs
     if not 1 <= runs <= MAX_RUNS:
         raise FzError(f"--runs must be from 1 to {MAX_RUNS}, got {runs}")
