@@ -45,8 +45,9 @@ def _refuse_stdout(path, option: Optional[str] = None) -> None:
         raise FzError(f"{option + ' ' if option else ''}-: a figure is not written to "
                       "standard output; name a file (out.png, out.svg, ...), or "
                       "/dev/stdout to pipe it")
-    if str(path) == "":
-        raise FzError(f"{option + ' ' if option else ''}'': an empty path names no file")
+    from .cliutil import refuse_empty
+
+    refuse_empty(path, option or "the figure's path")
 
 
 def _save(fig, path) -> None:
